@@ -191,24 +191,32 @@ class NamedVector(Mapping[str, float]):
     def subset(self, names: Sequence[str]) -> NamedVector:
         """The named entries only, in the order given."""
         idx = [self.index(n) for n in names]
-        return NamedVector([self._names[i] for i in idx], self._array[idx],
-                           [self._units[i] for i in idx])
+        return NamedVector(
+            [self._names[i] for i in idx], self._array[idx], [self._units[i] for i in idx]
+        )
 
     def to_dict(self) -> dict[str, dict[str, float | str]]:
         """``{name: {"value": v, "unit": u}}``, for JSON output."""
-        return {n: {"value": float(v), "unit": u}
-                for n, v, u in zip(self._names, self._array, self._units, strict=True)}
+        return {
+            n: {"value": float(v), "unit": u}
+            for n, v, u in zip(self._names, self._array, self._units, strict=True)
+        }
 
     def __repr__(self) -> str:
-        body = ", ".join(f"{n}={v:.6g} [{u}]" for n, v, u in
-                         zip(self._names, self._array, self._units, strict=True))
+        body = ", ".join(
+            f"{n}={v:.6g} [{u}]"
+            for n, v, u in zip(self._names, self._array, self._units, strict=True)
+        )
         return f"NamedVector({body})"
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, NamedVector):
             return NotImplemented
-        return (self._names == other._names and self._units == other._units
-                and np.array_equal(self._array, other._array))
+        return (
+            self._names == other._names
+            and self._units == other._units
+            and np.array_equal(self._array, other._array)
+        )
 
     def __hash__(self) -> int:
         return hash((self._names, self._units, self._array.tobytes()))
