@@ -11,47 +11,47 @@
       <mass value="2.99130114111"/>
       <inertia ixx="0.0160108473595" ixy="0" ixz="6.77626357803e-21" iyy="0.0129123363136" iyz="0.00102839760598" izz="0.0273027809622"/>
     </inertial>
-    <visual name="base_0">
+    <visual>
       <origin xyz="0 0 0.006" rpy="0 0 0"/>
       <geometry><box size="0.25 0.25 0.012"/></geometry>
       <material name="aluminium"/>
     </visual>
-    <visual name="base_1">
+    <visual>
       <origin xyz="0 0 0.046" rpy="0 0 0"/>
       <geometry><cylinder radius="0.02" length="0.068"/></geometry>
       <material name="aluminium"/>
     </visual>
-    <visual name="base_2">
+    <visual>
       <origin xyz="0 -0.09 0.027" rpy="0 0 0"/>
       <geometry><box size="0.16 0.05 0.03"/></geometry>
       <material name="aluminium"/>
     </visual>
-    <visual name="base_3">
+    <visual>
       <origin xyz="-0.06 -0.09 0.058" rpy="0 0 0"/>
       <geometry><cylinder radius="0.011" length="0.032"/></geometry>
       <material name="plastic"/>
     </visual>
-    <visual name="base_4">
+    <visual>
       <origin xyz="-0.036 -0.09 0.058" rpy="0 0 0"/>
       <geometry><cylinder radius="0.011" length="0.032"/></geometry>
       <material name="plastic"/>
     </visual>
-    <visual name="base_5">
+    <visual>
       <origin xyz="-0.012 -0.09 0.058" rpy="0 0 0"/>
       <geometry><cylinder radius="0.011" length="0.032"/></geometry>
       <material name="plastic"/>
     </visual>
-    <visual name="base_6">
+    <visual>
       <origin xyz="0.012 -0.09 0.058" rpy="0 0 0"/>
       <geometry><cylinder radius="0.011" length="0.032"/></geometry>
       <material name="plastic"/>
     </visual>
-    <visual name="base_7">
+    <visual>
       <origin xyz="0.036 -0.09 0.058" rpy="0 0 0"/>
       <geometry><cylinder radius="0.011" length="0.032"/></geometry>
       <material name="plastic"/>
     </visual>
-    <visual name="base_8">
+    <visual>
       <origin xyz="0.06 -0.09 0.058" rpy="0 0 0"/>
       <geometry><cylinder radius="0.011" length="0.032"/></geometry>
       <material name="plastic"/>
@@ -63,22 +63,22 @@
       <mass value="0.682733222632"/>
       <inertia ixx="0.000864186851559" ixy="0" ixz="0" iyy="0.00157509045826" iyz="0" izz="0.000822746646759"/>
     </inertial>
-    <visual name="turntable_0">
+    <visual>
       <origin xyz="0 -0.062 0" rpy="-1.57079632679 0 0"/>
       <geometry><cylinder radius="0.07" length="0.015"/></geometry>
       <material name="aluminium"/>
     </visual>
-    <visual name="turntable_1">
+    <visual>
       <origin xyz="0 -0.0735 0" rpy="-1.57079632679 0 0"/>
       <geometry><cylinder radius="0.02" length="0.008"/></geometry>
       <material name="aluminium"/>
     </visual>
-    <visual name="turntable_2">
+    <visual>
       <origin xyz="0 -0.031 0.036" rpy="0 0 0"/>
       <geometry><box size="0.012 0.062 0.008"/></geometry>
       <material name="aluminium"/>
     </visual>
-    <visual name="turntable_3">
+    <visual>
       <origin xyz="0 -0.031 -0.036" rpy="0 0 0"/>
       <geometry><box size="0.012 0.062 0.008"/></geometry>
       <material name="aluminium"/>
@@ -90,22 +90,22 @@
       <mass value="0.0910653731459"/>
       <inertia ixx="2.93538411565e-05" ixy="0" ixz="0" iyy="3.87839064177e-05" iyz="0" izz="1.27656125012e-05"/>
     </inertial>
-    <visual name="cross_block_0">
+    <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><box size="0.018 0.018 0.018"/></geometry>
       <material name="steel"/>
     </visual>
-    <visual name="cross_block_1">
+    <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><cylinder radius="0.003" length="0.08"/></geometry>
       <material name="steel"/>
     </visual>
-    <visual name="cross_block_2">
+    <visual>
       <origin xyz="0 0 0" rpy="0 1.57079632679 0"/>
       <geometry><cylinder radius="0.003" length="0.08"/></geometry>
       <material name="steel"/>
     </visual>
-    <visual name="cross_block_3">
+    <visual>
       <origin xyz="0 0 0.044" rpy="0 0 0"/>
       <geometry><cylinder radius="0.012" length="0.008"/></geometry>
       <material name="aluminium"/>
@@ -117,22 +117,22 @@
       <mass value="0.13937160979"/>
       <inertia ixx="7.66206604394e-05" ixy="1.92706567536e-05" ixz="0" iyy="0.0001384369641" iyz="0" izz="0.000151523988635"/>
     </inertial>
-    <visual name="hand_0">
+    <visual>
       <origin xyz="0.036 0.025 0" rpy="0 0 0"/>
       <geometry><box size="0.008 0.05 0.012"/></geometry>
       <material name="aluminium"/>
     </visual>
-    <visual name="hand_1">
+    <visual>
       <origin xyz="-0.036 0.025 0" rpy="0 0 0"/>
       <geometry><box size="0.008 0.05 0.012"/></geometry>
       <material name="aluminium"/>
     </visual>
-    <visual name="hand_2">
+    <visual>
       <origin xyz="0 0.054 0" rpy="0 0 0"/>
       <geometry><box size="0.08 0.008 0.06"/></geometry>
       <material name="aluminium"/>
     </visual>
-    <visual name="hand_3">
+    <visual>
       <origin xyz="0.044 0 0" rpy="0 1.57079632679 0"/>
       <geometry><cylinder radius="0.012" length="0.008"/></geometry>
       <material name="aluminium"/>

@@ -11,27 +11,27 @@
       <mass value="5.3702501432"/>
       <inertia ixx="0.0403068149628" ixy="0" ixz="0" iyy="0.0311076453939" iyz="-0.00401168348561" izz="0.0576296057567"/>
     </inertial>
-    <visual name="frame_0">
+    <visual>
       <origin xyz="0 0 0.006" rpy="0 0 0"/>
       <geometry><box size="0.3 0.3 0.012"/></geometry>
       <material name="aluminium"/>
     </visual>
-    <visual name="frame_1">
+    <visual>
       <origin xyz="0 -0.085 0.1" rpy="0 0 0"/>
       <geometry><box size="0.03 0.012 0.2"/></geometry>
       <material name="aluminium"/>
     </visual>
-    <visual name="frame_2">
+    <visual>
       <origin xyz="0 0.085 0.1" rpy="0 0 0"/>
       <geometry><box size="0.03 0.012 0.2"/></geometry>
       <material name="aluminium"/>
     </visual>
-    <visual name="frame_3">
+    <visual>
       <origin xyz="0 0.045 0.06" rpy="0 1.57079632679 0"/>
       <geometry><cylinder radius="0.019" length="0.116"/></geometry>
       <material name="steel"/>
     </visual>
-    <visual name="frame_4">
+    <visual>
       <origin xyz="0 0.102 0.06" rpy="0 1.57079632679 0"/>
       <geometry><cylinder radius="0.019" length="0.116"/></geometry>
       <material name="steel"/>
@@ -43,47 +43,47 @@
       <mass value="0.373911264345"/>
       <inertia ixx="0.000579829767174" ixy="0" ixz="0" iyy="0.0001078549938" iyz="1.44594942121e-05" izz="0.000576897507896"/>
     </inertial>
-    <visual name="rotor_0">
+    <visual>
       <origin xyz="0 0 0" rpy="-1.57079632679 0 0"/>
       <geometry><cylinder radius="0.003175" length="0.16"/></geometry>
       <material name="steel"/>
     </visual>
-    <visual name="rotor_1">
+    <visual>
       <origin xyz="0 0 0.008" rpy="0 0 0"/>
       <geometry><box size="0.03 0.022 0.03"/></geometry>
       <material name="aluminium"/>
     </visual>
-    <visual name="rotor_2">
+    <visual>
       <origin xyz="0 -0.07 0" rpy="-1.57079632679 0 0"/>
       <geometry><cylinder radius="0.006" length="0.02"/></geometry>
       <material name="brass"/>
     </visual>
-    <visual name="rotor_3">
+    <visual>
       <origin xyz="0 0.045 0" rpy="-1.57079632679 0 0"/>
       <geometry><cylinder radius="0.0095" length="0.0127"/></geometry>
       <material name="steel"/>
     </visual>
-    <visual name="rotor_4">
+    <visual>
       <origin xyz="0 0.045 0" rpy="-1.57079632679 0 0"/>
       <geometry><cylinder radius="0.0202" length="0.004"/></geometry>
       <material name="steel"/>
     </visual>
-    <visual name="rotor_5">
+    <visual>
       <origin xyz="0 0.045 0" rpy="-1.57079632679 0 0"/>
       <geometry><cylinder radius="0.0254" length="0.0127"/></geometry>
       <material name="steel"/>
     </visual>
-    <visual name="rotor_6">
+    <visual>
       <origin xyz="0 0.062 0" rpy="-1.57079632679 0 0"/>
       <geometry><cylinder radius="0.0095" length="0.0127"/></geometry>
       <material name="steel"/>
     </visual>
-    <visual name="rotor_7">
+    <visual>
       <origin xyz="0 0.062 0" rpy="-1.57079632679 0 0"/>
       <geometry><cylinder radius="0.0202" length="0.004"/></geometry>
       <material name="steel"/>
     </visual>
-    <visual name="rotor_8">
+    <visual>
       <origin xyz="0 0.062 0" rpy="-1.57079632679 0 0"/>
       <geometry><cylinder radius="0.0254" length="0.0127"/></geometry>
       <material name="steel"/>
