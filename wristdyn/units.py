@@ -67,3 +67,33 @@ def inch2m(x: float) -> float:
 def oz2kg(x: float) -> float:
     """Avoirdupois ounces (mass) to kilograms. x: mass [oz]. Returns [kg]."""
     return x * OUNCE_MASS
+
+
+def ozin_per_a2nm_per_a(x: float) -> float:
+    """Torque constant in oz-in/A to N m/A. x: [oz-in/A]. Returns [N m/A]."""
+    return x * OZ_IN
+
+
+def ozin_per_sqrtw2nm_per_sqrtw(x: float) -> float:
+    """Motor constant in oz-in/√W to N m/√W. x: [oz-in/√W]. Returns [N m/√W]."""
+    return x * OZ_IN
+
+
+def mh2h(x: float) -> float:
+    """Millihenries to henries. x: inductance [mH]. Returns [H]."""
+    return x * 1e-3
+
+
+def ms2s(x: float) -> float:
+    """Milliseconds to seconds. x: time [ms]. Returns [s]."""
+    return x * 1e-3
+
+
+def mm2m(x: float) -> float:
+    """Millimetres to metres. x: length [mm]. Returns [m]."""
+    return x * 1e-3
+
+
+def percent2fraction(x: float) -> float:
+    """Percent to a fraction. x: [%]. Returns [1]."""
+    return x / 100.0
