@@ -30,9 +30,10 @@ def _rel(a: np.ndarray, b: np.ndarray, floor: float) -> float:
 
 
 def test_pinocchio_vs_casadi_terms(rig: RigModel) -> None:
-    """M, b, g, forward and inverse dynamics: Pinocchio vs adam/CasADi on the same URDF."""
+    """M, b, g, forward and inverse dynamics, potential energy: Pinocchio vs adam/CasADi
+    on the same URDF."""
     data, cas = rig.data(), rig.casadi
-    worst = dict.fromkeys(("M", "b", "g", "fd", "id"), 0.0)
+    worst = dict.fromkeys(("M", "b", "g", "fd", "id", "V"), 0.0)
     for q, v, tau in random_states(rig, N_STATES, seed=1):
         m_pin = _sym(pin.crba(rig.model, data, q))
         scale_m = float(np.max(np.abs(m_pin)))
@@ -54,6 +55,9 @@ def test_pinocchio_vs_casadi_terms(rig: RigModel) -> None:
                 float(np.max(np.abs(a_pin))),
             ),
         )
+        v_pin = pin.computePotentialEnergy(rig.model, data, q)
+        v_cas = float(cas.potential_energy(q))
+        worst["V"] = max(worst["V"], abs(v_cas - v_pin) / max(abs(v_pin), 1e-12))
         t_pin = pin.rnea(rig.model, data, q, v, a_pin)
         worst["id"] = max(
             worst["id"],

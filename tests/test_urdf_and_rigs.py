@@ -16,6 +16,11 @@ from wristdyn.params import describe
 from wristdyn.rigs import RIGS, get_rig
 from wristdyn.urdf_writer import urdf_text, write_atomic
 
+#: what a source may cite: the thesis (text, tables, appendices), a catalogue line, a
+#: calibration against a thesis result, the design notes' list of thesis inconsistencies,
+#: or a stated assumption
+SOURCE_KINDS = ("thesis", "Pittman", "calibrated", "DESIGN.md known inconsistencies", "assumption")
+
 GOOD = {name: (URDF_DIR / f"{name}.urdf").read_text() for name in RIGS}
 
 
@@ -26,7 +31,7 @@ def test_every_rig_parameter_has_unit_and_source(name: str) -> None:
     for f in fields:
         assert f.unit, f"{name}.{f.name} has no unit"
         assert f.source, f"{name}.{f.name} has no source"
-        assert f.source.startswith(("thesis", "assumption", "Pittman", "catalogue")), f.source
+        assert f.source.startswith(SOURCE_KINDS), f"{name}.{f.name}: {f.source!r}"
 
 
 @pytest.mark.parametrize("name", list(RIGS))

@@ -59,18 +59,18 @@
   </link>
   <link name="turntable">
     <inertial>
-      <origin xyz="0 -0.0609978279491 0" rpy="0 0 0"/>
-      <mass value="0.682733222632"/>
-      <inertia ixx="0.000864186851559" ixy="0" ixz="0" iyy="0.00157509045826" iyz="0" izz="0.000822746646759"/>
+      <origin xyz="0 -0.0644604782568 0" rpy="0 0 0"/>
+      <mass value="1.06161212409"/>
+      <inertia ixx="0.00150234309949" ixy="0" ixz="0" iyy="0.00278055417053" iyz="0" izz="0.00146090289469"/>
     </inertial>
     <visual>
       <origin xyz="0 -0.062 0" rpy="-1.57079632679 0 0"/>
-      <geometry><cylinder radius="0.07" length="0.015"/></geometry>
+      <geometry><cylinder radius="0.075" length="0.015"/></geometry>
       <material name="aluminium"/>
     </visual>
     <visual>
       <origin xyz="0 -0.0735 0" rpy="-1.57079632679 0 0"/>
-      <geometry><cylinder radius="0.02" length="0.008"/></geometry>
+      <geometry><cylinder radius="0.068" length="0.008"/></geometry>
       <material name="aluminium"/>
     </visual>
     <visual>
@@ -86,9 +86,9 @@
   </link>
   <link name="cross_block">
     <inertial>
-      <origin xyz="0 0 0.00472134265633" rpy="0 0 0"/>
-      <mass value="0.0910653731459"/>
-      <inertia ixx="2.93538411565e-05" ixy="0" ixz="0" iyy="3.87839064177e-05" iyz="0" izz="1.27656125012e-05"/>
+      <origin xyz="0 0 0.0106010416322" rpy="0 0 0"/>
+      <mass value="0.107096920457"/>
+      <inertia ixx="5.25717231262e-05" ixy="0" ixz="0" iyy="6.20017883874e-05" iyz="0" izz="1.69678818401e-05"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -107,15 +107,15 @@
     </visual>
     <visual>
       <origin xyz="0 0 0.044" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.012" length="0.008"/></geometry>
+      <geometry><cylinder radius="0.0195" length="0.008"/></geometry>
       <material name="aluminium"/>
     </visual>
   </link>
   <link name="hand">
     <inertial>
-      <origin xyz="0.00308492404871 0.0448206059285 0" rpy="0 0 0"/>
-      <mass value="0.13937160979"/>
-      <inertia ixx="7.66206604394e-05" ixy="1.92706567536e-05" ixz="0" iyy="0.0001384369641" iyz="0" izz="0.000151523988635"/>
+      <origin xyz="0.00730576478383 0.0401968667595 0" rpy="0 0 0"/>
+      <mass value="0.155403157101"/>
+      <inertia ixx="0.00010970613372" ixy="4.56370669904e-05" ixz="0" iyy="0.000164692522563" iyz="0" izz="0.000206662751039"/>
     </inertial>
     <visual>
       <origin xyz="0.036 0.025 0" rpy="0 0 0"/>
@@ -134,7 +134,7 @@
     </visual>
     <visual>
       <origin xyz="0.044 0 0" rpy="0 1.57079632679 0"/>
-      <geometry><cylinder radius="0.012" length="0.008"/></geometry>
+      <geometry><cylinder radius="0.0195" length="0.008"/></geometry>
       <material name="aluminium"/>
     </visual>
   </link>

@@ -5,6 +5,7 @@ Subcommands:
   urdf check FILE...         validate URDF files (mass, inertia, axes, spherical rigs)
   summary [--out DIR]        dynamics summary of both rigs (the quick-start main job)
   params RIG                 every parameter of a rig with its unit and source
+  calibrate                  the wrist's 10 V no-load joint speeds vs thesis 5.7
 """
 
 from __future__ import annotations
@@ -55,6 +56,13 @@ def _cmd_params(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_calibrate(args: argparse.Namespace) -> int:
+    from wristdyn.calibration import format_no_load_table, no_load_speeds
+
+    print(format_no_load_table(no_load_speeds(voltage=args.voltage)))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``wristdyn`` command."""
     p = argparse.ArgumentParser(prog="wristdyn", description=__doc__.split("\n")[0])
@@ -73,6 +81,9 @@ def build_parser() -> argparse.ArgumentParser:
     pr = sub.add_parser("params", help="list a rig's parameters with units and sources")
     pr.add_argument("rig")
     pr.set_defaults(func=_cmd_params)
+    cal = sub.add_parser("calibrate", help="wrist no-load joint speeds vs thesis 5.7")
+    cal.add_argument("--voltage", type=float, default=10.0, help="motor voltage [V]")
+    cal.set_defaults(func=_cmd_calibrate)
     return p
 
 

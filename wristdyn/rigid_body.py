@@ -48,6 +48,8 @@ class RigidBodyTerms:
     gravity: q [rad] → g [N m], (n,)
     forward_dynamics: (q [rad], v [rad/s], tau [N m]) → v̇ [rad/s²], (n,)
     inverse_dynamics: (q, v, a [rad/s²]) → τ = M a + b [N m]
+    potential_energy: q → V = −m_total gᵀ c(q) [J], c the centre of mass of the moving
+        links (the base is fixed and does not count)
     """
 
     joint_names: tuple[str, ...]
@@ -56,6 +58,7 @@ class RigidBodyTerms:
     gravity: ca.Function
     forward_dynamics: ca.Function
     inverse_dynamics: ca.Function
+    potential_energy: ca.Function
 
     @property
     def nv(self) -> int:
@@ -68,6 +71,26 @@ class RigidBodyTerms:
         """M(q) [kg m²] and b(q, v) [N m] as expressions of given symbols, for embedding
         in a larger model (the plant ODE)."""
         return self.mass_matrix(q), self.bias(q, v)
+
+
+def _root_mass_properties(urdf_text: str) -> tuple[float, NDArray[np.float64]]:
+    """Mass [kg] and centre of mass [m] of the fixed root link (adam counts it in the CoM)."""
+    import io
+
+    import yourdfpy
+
+    urdf = yourdfpy.URDF.load(
+        io.StringIO(urdf_text),
+        build_scene_graph=False,
+        build_collision_scene_graph=False,
+        load_meshes=False,
+        load_collision_meshes=False,
+    )
+    children = {j.child for j in urdf.robot.joints}
+    root = next(lk for lk in urdf.robot.links if lk.name not in children)
+    if root.inertial is None:
+        return 0.0, np.zeros(3)
+    return float(root.inertial.mass), np.asarray(root.inertial.origin, dtype=float)[:3, 3]
 
 
 def rigid_body_terms(
@@ -98,6 +121,11 @@ def rigid_body_terms(
     b = ca.SX(h_full[6:])
     g = ca.SX(g_full[6:])
     qdd = ca.solve(m, tau - b)
+    com = ca.SX(kd.CoM_position_fun()(base, q))
+    total_mass = float(kd.get_total_mass())
+    base_mass, base_com = _root_mass_properties(urdf_text)
+    moving_moment = total_mass * com - base_mass * ca.DM(base_com)  # Σ m_k c_k, moving links
+    potential = -ca.dot(ca.DM(np.asarray(gravity, dtype=float)), moving_moment)
     return RigidBodyTerms(
         joint_names=tuple(joint_names),
         mass_matrix=ca.Function("mass_matrix", [q], [m], ["q"], ["M"]),
@@ -109,4 +137,5 @@ def rigid_body_terms(
         inverse_dynamics=ca.Function(
             "inverse_dynamics", [q, v, a], [ca.mtimes(m, a) + b], ["q", "v", "a"], ["tau"]
         ),
+        potential_energy=ca.Function("potential_energy", [q], [potential], ["q"], ["V"]),
     )

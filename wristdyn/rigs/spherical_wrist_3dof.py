@@ -28,9 +28,18 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from wristdyn.drive import GearMotor, locog_6x12_gearmotor
+from wristdyn.drivetrain import DriveTrain
+from wristdyn.friction import CoulombViscous
 from wristdyn.geometry import Box, Cylinder
 from wristdyn.params import require_positive, sourced
 from wristdyn.rigs.description import Joint, Link, RigDescription
+from wristdyn.tendon import TendonParams
+from wristdyn.tendon.routing import spherical_wrist_routing
+from wristdyn.tendon.tendon import DYNEEMA_BRAID_MODULUS
+
+#: joint order of the chain, base outwards
+JOINTS = ("Y", "Z", "X")
 
 _A = "assumption"
 
@@ -41,15 +50,21 @@ class SphericalWrist3Dof:
 
     center_height: float = sourced(0.160, "m", f"{_A}: AXIS_xyz above the base plate")
     turntable_radius: float = sourced(
-        0.070, "m", f"{_A}: rotational base joint (appendix II dwg 000002, aluminium)"
+        0.075, "m", f"{_A}: rotational base joint (appendix II dwg 000002, aluminium)"
     )
     turntable_thickness: float = sourced(0.015, "m", f"{_A}: rotational base joint")
     turntable_drop: float = sourced(0.062, "m", f"{_A}: turntable centre below AXIS_xyz")
     bottom_pulley_radius: float = sourced(
-        0.020, "m", f"{_A}: bottom pulley (dwg 000004), larger than X/Z (thesis 5.6)"
+        0.0680,
+        "m",
+        "calibrated: Y no-load speed 16.8 deg/s at 10 V (thesis 5.7); see "
+        "docs/calibration.md (bottom pulley, dwg 000004)",
     )
     joint_pulley_radius: float = sourced(
-        0.012, "m", f"{_A}: X and Z pulleys identical (thesis 5.4)"
+        0.0195,
+        "m",
+        "calibrated: X/Z no-load speed 58.5 deg/s at 10 V (thesis 5.7); X and Z "
+        "pulleys identical (thesis 5.4); see docs/calibration.md",
     )
     pulley_thickness: float = sourced(0.008, "m", f"{_A}: aluminium pulleys")
     yoke_half_span: float = sourced(0.032, "m", f"{_A}: bearing half-span of both yokes")
@@ -71,6 +86,37 @@ class SphericalWrist3Dof:
     )
     max_torque: float = sourced(2.0, "N m", f"{_A}: LO-COG 6X12 stall torque through gearhead")
 
+    # ---- drive train (thesis 5.3-5.7) -------------------------------------------------
+    gearhead_ratio: float = sourced(
+        107.0,
+        "1",
+        f"{_A}: the largest LO-COG gearhead (4:1-107:1, thesis 5.3); the ratio used is not stated",
+    )
+    gearhead_efficiency: float = sourced(
+        0.70, "1", f"{_A}: three-stage planetary gearhead; not printed in the thesis"
+    )
+    motor_pulley_radius: float = sourced(
+        0.003, "m", f"{_A}: 6 mm capstan, the same on all six motors (thesis 5.4, dwg 000007)"
+    )
+    motor_pulley_inertia: float = sourced(
+        2.0e-8, "kg m^2", f"{_A}: aluminium capstan 6 mm dia, 10 mm long"
+    )
+    idler_radius: float = sourced(
+        0.006, "m", f"{_A}: idlers where a distal tendon pair crosses a proximal axis"
+    )
+    tendon_diameter: float = sourced(0.5e-3, "m", f"{_A}: braided line; not given in the thesis")
+    tendon_free_length: float = sourced(0.30, "m", f"{_A}: motor on the base to the joint")
+    tendon_damping: float = sourced(20.0, "N s/m", f"{_A}: loss factor ~0.05 near 10 Hz")
+    tendon_slack: float = sourced(
+        0.0, "m", "thesis 5.5: slack could not be simulated in the thesis; studied here"
+    )
+    pretension: float = sourced(5.0, "N", f"{_A}: keeps all six tendons taut at rest")
+    joint_coulomb: float = sourced(
+        2.0e-4, "N m", f"{_A}: ball-bearing joints, about 1 % of the stall torque per joint"
+    )
+    joint_viscous: float = sourced(1.0e-4, "N m s/rad", f"{_A}: ball-bearing joints")
+    voltage_limit: float = sourced(10.0, "V", "thesis 5.6: 10 V, the DAQ's maximum output")
+
     def __post_init__(self) -> None:
         require_positive(
             "SphericalWrist3Dof",
@@ -79,6 +125,53 @@ class SphericalWrist3Dof:
             joint_pulley_radius=self.joint_pulley_radius,
             yoke_half_span=self.yoke_half_span,
             cross_block=self.cross_block,
+        )
+
+    @property
+    def gearmotor(self) -> GearMotor:
+        """The LO-COG 6X12 on its gearhead (all six motors identical, thesis 5.4)."""
+        return locog_6x12_gearmotor(
+            self.gearhead_ratio,
+            self.gearhead_efficiency,
+            voltage_limit=self.voltage_limit,
+            source="assumption: see SphericalWrist3Dof.gearhead_ratio",
+        )
+
+    def pulley_radii(self) -> dict[str, float]:
+        """Joint pulley radius per joint [m]: the bottom pulley for Y, X and Z identical."""
+        return {
+            "Y": self.bottom_pulley_radius,
+            "Z": self.joint_pulley_radius,
+            "X": self.joint_pulley_radius,
+        }
+
+    def drive_train(self) -> DriveTrain:
+        """Six motors in three antagonistic pairs (thesis 5.4); distal pairs cross the
+        proximal axes over idlers, which makes R block lower-triangular."""
+        routing = spherical_wrist_routing(
+            self.pulley_radii(),
+            {"Y": self.idler_radius, "Z": self.idler_radius},
+            order=JOINTS,
+            idler_side="opposite",
+        )
+        cm = routing.coupling_matrix()
+        cable = TendonParams.from_cable(
+            DYNEEMA_BRAID_MODULUS,
+            self.tendon_diameter,
+            self.tendon_free_length,
+            c=self.tendon_damping,
+            s=self.tendon_slack,
+        ).with_pretension(self.pretension)
+        gm = self.gearmotor
+        m = len(cm.tendon_names)
+        friction = CoulombViscous(viscous=self.joint_viscous, coulomb=self.joint_coulomb)
+        return DriveTrain(
+            coupling=cm,
+            motors=(gm,) * m,
+            motor_pulley_radius=(self.motor_pulley_radius,) * m,
+            motor_pulley_inertia=(self.motor_pulley_inertia,) * m,
+            tendons=(cable,) * m,
+            joint_friction=(friction,) * 3,
         )
 
     def description(self) -> RigDescription:

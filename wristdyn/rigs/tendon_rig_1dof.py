@@ -17,9 +17,16 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from wristdyn.drive import PITTMAN_GM14602D261, GearMotor
+from wristdyn.drivetrain import DriveTrain
+from wristdyn.friction import Stribeck
+from wristdyn.friction._rig1 import RIG1_KINETIC, RIG1_STATIC
 from wristdyn.geometry import Box, Cylinder
 from wristdyn.params import require_positive, sourced
 from wristdyn.rigs.description import Joint, Link, RigDescription
+from wristdyn.tendon import TendonParams
+from wristdyn.tendon.routing import antagonistic_pair_1dof
+from wristdyn.tendon.tendon import DYNEEMA_BRAID_MODULUS, TSASTendon
 from wristdyn.units import inch2m
 
 _A = "assumption"
@@ -74,6 +81,41 @@ class TendonRig1Dof:
         2.12, "N m", "Pittman GM14602 line 2: gearbox max load (1:1 tendon drive)"
     )
 
+    # ---- drive train (thesis 3.3, 3.7, 4.3-4.5) ----------------------------------------
+    gearmotor: GearMotor = sourced(  # noqa: RUF009 - frozen, shared default is safe
+        PITTMAN_GM14602D261, "-", "thesis 3.3: two Pittman GM14602D261 gearmotors"
+    )
+    motor_pulley_radius: float = sourced(
+        0.0222,
+        "m",
+        f"{_A}: 1:1 with the joint pulley; a 61.23 g steel disc of this radius is "
+        "5 mm thick (thesis 4.3)",
+    )
+    motor_pulley_mass: float = sourced(61.23e-3, "kg", "thesis 4.3: SolidWorks mass of the pulley")
+    tendon_diameter: float = sourced(0.8e-3, "m", f"{_A}: braided line; not given in the thesis")
+    tendon_free_length: float = sourced(
+        0.15, "m", f"{_A}: motor pulley to shaft pulley in the 30x30x40 cm frame"
+    )
+    tendon_damping: float = sourced(50.0, "N s/m", f"{_A}: loss factor ~0.05 near 25 Hz")
+    tendon_slack: float = sourced(
+        0.0, "m", "thesis 3.7: both tendon ends anchored on pulleys; residual slack studied"
+    )
+    pretension: float = sourced(5.0, "N", f"{_A}: set by the TSAS spring (thesis 3.7)")
+    tsas_stiffness: float = sourced(
+        500.0, "N/m", f"{_A}: TSAS frame spring referred to the tendon path (thesis 3.7)"
+    )
+    tsas_preload: float = sourced(1.0, "N", f"{_A}: TSAS spring preload on the tendon path")
+    tsas_take_up: float = sourced(
+        0.005, "m", f"{_A}: tendon path the TSAS can take up (thesis 3.7)"
+    )
+    joint_static_friction: float = sourced(RIG1_STATIC, "N m", "thesis 4.5: static friction 0.003")
+    joint_kinetic_friction: float = sourced(
+        RIG1_KINETIC, "N m", "thesis 4.5: kinetic friction .0023"
+    )
+    joint_stribeck_velocity: float = sourced(
+        0.01, "rad/s", f"{_A}: thesis 4.4 gives static and kinetic levels only"
+    )
+
     def __post_init__(self) -> None:
         require_positive(
             "TendonRig1Dof",
@@ -82,6 +124,45 @@ class TendonRig1Dof:
             pulley_outer_radius=self.pulley_outer_radius,
             pulley_pitch_radius=self.pulley_pitch_radius,
             pulley_width=self.pulley_width,
+        )
+
+    @property
+    def motor_pulley_inertia(self) -> float:
+        """Inertia of one motor pulley, a solid steel disc ½ m r² [kg m²].
+
+        Thesis 4.3 prints 417e-6 kg m² for the 61.23 g pulley, which would need a radius
+        of about 0.117 m (r = sqrt(2 J/m)); the disc that the mass and the steel density
+        imply, at the radius used here, has ½ m r² = 1.5e-5 kg m².
+        """
+        return 0.5 * self.motor_pulley_mass * self.motor_pulley_radius**2
+
+    def drive_train(self) -> DriveTrain:
+        """Two end-anchored tendons (thesis 3.7) with the TSAS spring in series, each driven
+        by its own GM14602D261; Stribeck friction at the shaft (thesis 4.5 levels)."""
+        cable = TendonParams.from_cable(
+            DYNEEMA_BRAID_MODULUS,
+            self.tendon_diameter,
+            self.tendon_free_length,
+            c=self.tendon_damping,
+            s=self.tendon_slack,
+        ).with_pretension(self.pretension)
+        tendon = TSASTendon(
+            cable, k_s=self.tsas_stiffness, preload=self.tsas_preload, take_up=self.tsas_take_up
+        )
+        routing = antagonistic_pair_1dof(self.pulley_pitch_radius, joint="shaft")
+        friction = Stribeck(
+            viscous=0.0,
+            coulomb=self.joint_kinetic_friction,
+            static=self.joint_static_friction,
+            stribeck_velocity=self.joint_stribeck_velocity,
+        )
+        return DriveTrain(
+            coupling=routing.coupling_matrix(),
+            motors=(self.gearmotor, self.gearmotor),
+            motor_pulley_radius=(self.motor_pulley_radius,) * 2,
+            motor_pulley_inertia=(self.motor_pulley_inertia,) * 2,
+            tendons=(tendon, tendon),
+            joint_friction=(friction,),
         )
 
     def description(self) -> RigDescription:
