@@ -6,6 +6,8 @@ Subcommands:
   summary [--out DIR]        dynamics summary of both rigs (the quick-start main job)
   params RIG                 every parameter of a rig with its unit and source
   calibrate                  the wrist's 10 V no-load joint speeds vs thesis 5.7
+  study NAME|all [--out DIR] [--short]
+                             thesis reproduction and analysis studies (studies/*.py)
 """
 
 from __future__ import annotations
@@ -63,6 +65,17 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_study(args: argparse.Namespace) -> int:
+    from wristdyn.study import available_studies, run_study
+
+    names = available_studies() if args.name == "all" else [args.name]
+    for k, name in enumerate(names, 1):
+        print(f"study {k}/{len(names)}: {name}", flush=True)
+        run_study(name, Path(args.out), short=args.short, log=lambda s: print(s, flush=True))
+    print(f"results in {Path(args.out).resolve()}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``wristdyn`` command."""
     p = argparse.ArgumentParser(prog="wristdyn", description=__doc__.split("\n")[0])
@@ -84,6 +97,11 @@ def build_parser() -> argparse.ArgumentParser:
     cal = sub.add_parser("calibrate", help="wrist no-load joint speeds vs thesis 5.7")
     cal.add_argument("--voltage", type=float, default=10.0, help="motor voltage [V]")
     cal.set_defaults(func=_cmd_calibrate)
+    st = sub.add_parser("study", help="run a study, or all of them")
+    st.add_argument("name", help="study name (file in studies/) or 'all'")
+    st.add_argument("--out", default="results", help="results folder (default: results)")
+    st.add_argument("--short", action="store_true", help="short mode (CI)")
+    st.set_defaults(func=_cmd_study)
     return p
 
 
