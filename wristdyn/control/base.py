@@ -7,7 +7,7 @@ its discrete-time map
 
 with the state ``x_c`` a flat float array (``init_state()``) kept apart from the
 parameters. ``step`` works on numpy floats and on CasADi ``SX``/``MX`` with the same
-code (see :mod:`wristdyn.control._backend`), so a closed loop can be compiled into one
+code (see :mod:`wristdyn.symbolic`), so a closed loop can be compiled into one
 CasADi function. ``p`` optionally overrides the frozen parameter values for one call,
 by name (mapping) or as a full vector in :meth:`StepMap.param_names` order.
 """
@@ -15,12 +15,40 @@ by name (mapping) or as a full vector in :meth:`StepMap.param_names` order.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from wristdyn.control._backend import resolve
+from wristdyn.exceptions import UnknownNameError
+from wristdyn.symbolic import parameter_entries
+
+
+def resolve(defaults: Mapping[str, Any], p: Any, owner: str) -> dict[str, Any]:
+    """Parameter values for one step: the defaults, overridden by ``p``.
+
+    defaults: name -> value of the frozen parameter set [SI units]
+    p: ``None`` (use defaults); a mapping ``name -> value`` (partial override, values may
+        be CasADi symbols); or a vector (numpy, list, CasADi column) of all values in the
+        order of ``defaults`` (e.g. ``ca.SX.sym("p", n)`` for a symbolic parameter vector)
+    owner: name of the controller, for error messages
+    Returns a new dict name -> value.
+    """
+    out = dict(defaults)
+    if p is None:
+        return out
+    names = list(defaults)
+    if isinstance(p, Mapping):
+        for k, v in p.items():
+            if k not in out:
+                raise UnknownNameError(
+                    f"{owner}: unknown parameter {k!r}; known: {', '.join(names)}"
+                )
+            out[k] = v
+        return out
+    out.update(zip(names, parameter_entries(p, names, owner), strict=True))
+    return out
 
 
 class StepMap(ABC):

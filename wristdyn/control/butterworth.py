@@ -24,10 +24,10 @@ import numpy as np
 import scipy.signal as sig
 from numpy.typing import NDArray
 
-from wristdyn.control import _backend as B
 from wristdyn.control.base import StepMap
 from wristdyn.exceptions import ParameterError
 from wristdyn.params import require_positive, sourced
+from wristdyn.symbolic import entries, vertcat
 
 
 @dataclass(frozen=True)
@@ -90,7 +90,7 @@ class ButterworthLowpass(StepMap):
     def step(self, x_c: Any, *inputs: Any, p: Any = None) -> tuple[Any, Any]:
         """One sample: ``inputs = (x,)`` [signal unit]; returns ``(x_c_next, y)``."""
         (x,) = inputs
-        z = B.entries(x_c, 2 * self.sos.shape[0])
+        z = entries(x_c, 2 * self.sos.shape[0])
         nxt = []
         for j, (b0, b1, b2, _a0, a1, a2) in enumerate(self.sos.tolist()):
             z1, z2 = z[2 * j], z[2 * j + 1]
@@ -98,7 +98,7 @@ class ButterworthLowpass(StepMap):
             nxt.append(b1 * x - a1 * y + z2)
             nxt.append(b2 * x - a2 * y)
             x = y
-        return B.stack(nxt), x
+        return vertcat(*nxt), x
 
     def frequency_response(self, f: Any) -> NDArray[np.complex128]:
         """Complex gain ``H(e^{j2πf/fs})`` at frequencies f [Hz] (from the SOS) [1]."""

@@ -25,16 +25,15 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from wristdyn.control import _backend as B
 from wristdyn.control.base import StepMap
 from wristdyn.control.butterworth import ButterworthLowpass
 from wristdyn.control.nonlinear import DeadZone, Saturation
 from wristdyn.control.pid import PID
 from wristdyn.exceptions import ParameterError
+from wristdyn.symbolic import entries, vertcat
 
 
 def _thesis_position_pid() -> PID:
@@ -117,25 +116,21 @@ class CascadeController(StepMap):
         """One sample: ``inputs = (θ_ref [rad], θ_meas [rad], ω_meas [rad/s] per motor)``."""
         theta_ref, theta_meas, omega_meas = inputs
         nx = self.n_states
-        x = B.entries(x_c, nx)
-        om = B.entries(omega_meas, self.n_motors)
+        x = entries(x_c, nx)
+        om = entries(omega_meas, self.n_motors, what="omega_meas")
         n_p = self.position.n_states
         n_f = self.tach_filter.n_states
         e = self.dead_zone(theta_ref - theta_meas)
-        xp, v = self.position.step(B.stack(x[:n_p]), e, 0.0)
+        xp, v = self.position.step(vertcat(*x[:n_p]), e, 0.0)
         v = self.saturation(v)
         nxt = [xp]
         us = []
         k = n_p
         for j, pid in enumerate(self.velocity):
-            xf, w_f = self.tach_filter.step(B.stack(x[k : k + n_f]), om[j])
+            xf, w_f = self.tach_filter.step(vertcat(*x[k : k + n_f]), om[j])
             k += n_f
-            xv, u = pid.step(B.stack(x[k : k + pid.n_states]), self.ref_scale[j] * v, w_f)
+            xv, u = pid.step(vertcat(*x[k : k + pid.n_states]), self.ref_scale[j] * v, w_f)
             k += pid.n_states
             nxt += [xf, xv]
             us.append(u)
-        if B.is_symbolic(*nxt, *us):
-            return ca.vertcat(*nxt), ca.vertcat(*us)
-        return np.concatenate([np.asarray(a, dtype=float).reshape(-1) for a in nxt]), np.array(
-            [float(u) for u in us]
-        )
+        return vertcat(*nxt), vertcat(*us)

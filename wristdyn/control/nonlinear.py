@@ -30,10 +30,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from wristdyn.control import _backend as B
 from wristdyn.control.base import StepMap
 from wristdyn.exceptions import ParameterError
 from wristdyn.params import require_nonnegative, require_positive
+from wristdyn.symbolic import clip, ops, softplus
 from wristdyn.units import deg2rad
 
 
@@ -44,7 +44,8 @@ def dead_zone(v: Any, width: Any) -> Any:
     width: half-width w of the zone [unit of v], ≥ 0
     Returns the output [unit of v].
     """
-    return B.fmax(v - width, 0.0) + B.fmin(v + width, 0.0)
+    o = ops(v, width)
+    return o.fmax(v - width, 0.0) + o.fmin(v + width, 0.0)
 
 
 def dead_zone_smooth(v: Any, width: Any, eps: float) -> Any:
@@ -55,7 +56,7 @@ def dead_zone_smooth(v: Any, width: Any, eps: float) -> Any:
     eps: smoothing width ε [unit of v], > 0
     Returns the output [unit of v].
     """
-    return B.softplus(v - width, eps) - B.softplus(-v - width, eps)
+    return softplus(v - width, eps) - softplus(-v - width, eps)
 
 
 def saturation(v: Any, lower: Any, upper: Any) -> Any:
@@ -65,7 +66,7 @@ def saturation(v: Any, lower: Any, upper: Any) -> Any:
     lower, upper: limits [unit of v], lower < upper (±inf allowed)
     Returns the output [unit of v].
     """
-    return B.clip(v, lower, upper)
+    return clip(v, lower, upper)
 
 
 def saturation_smooth(v: Any, lower: Any, upper: Any, eps: float) -> Any:
@@ -77,7 +78,7 @@ def saturation_smooth(v: Any, lower: Any, upper: Any, eps: float) -> Any:
         a few ε apart
     Returns the output [unit of v].
     """
-    return v - B.softplus(v - upper, eps) + B.softplus(lower - v, eps)
+    return v - softplus(v - upper, eps) + softplus(lower - v, eps)
 
 
 class StaticNonlinearity(StepMap):

@@ -45,10 +45,10 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import ArrayLike, NDArray
 
-from wristdyn.control import _backend as B
 from wristdyn.control.base import StepMap
 from wristdyn.exceptions import ParameterError, StabilityError
 from wristdyn.params import require_nonnegative, require_positive
+from wristdyn.symbolic import clip, entries, sign_or_tanh, vertcat
 
 FrictionLaw = Literal["sign", "linear"]
 
@@ -132,6 +132,28 @@ def _check_square(a: NDArray[np.float64], v: NDArray[np.float64], what: str) -> 
     return n
 
 
+def _bass_gura(
+    a: NDArray[np.float64],
+    step: NDArray[np.float64],
+    v: ArrayLike,
+    poles: ArrayLike,
+    owner: str,
+    rank_failure: str,
+) -> NDArray[np.float64]:
+    """``[(M W)ᵀ]⁻¹ (â − a)`` with ``M = [v, S v, …, Sⁿ⁻¹ v]``: the feedback gain for
+    ``S = A, v = b`` (M = Q) and the observer gain for ``S = Aᵀ, v = cᵀ`` (M = N)."""
+    v_ = np.asarray(v, dtype=float).reshape(-1)
+    n = _check_square(a, v_, owner)
+    m = np.column_stack([np.linalg.matrix_power(step, k) @ v_ for k in range(n)])
+    if np.linalg.matrix_rank(m) < n:
+        raise ParameterError(f"{owner}: {rank_failure}")
+    a_open = poly_coefficients(np.linalg.eigvals(a))
+    a_hat = poly_coefficients(poles)
+    if a_hat.size != n:
+        raise ParameterError(f"{owner}: need {n} poles, got {a_hat.size}")
+    return np.asarray(np.linalg.solve((m @ toeplitz_w(a_open)).T, a_hat - a_open), dtype=float)
+
+
 def bass_gura_feedback(a: ArrayLike, b: ArrayLike, poles: ArrayLike) -> NDArray[np.float64]:
     """State-feedback gain by Bass–Gura: ``g = [(Q W)ᵀ]⁻¹ (â − a)``.
 
@@ -142,16 +164,7 @@ def bass_gura_feedback(a: ArrayLike, b: ArrayLike, poles: ArrayLike) -> NDArray[
     controllable.
     """
     a_ = np.asarray(a, dtype=float)
-    b_ = np.asarray(b, dtype=float).reshape(-1)
-    n = _check_square(a_, b_, "bass_gura_feedback")
-    q = np.column_stack([np.linalg.matrix_power(a_, k) @ b_ for k in range(n)])
-    if np.linalg.matrix_rank(q) < n:
-        raise ParameterError("bass_gura_feedback: (A, b) is not controllable")
-    a_open = poly_coefficients(np.linalg.eigvals(a_))
-    a_hat = poly_coefficients(poles)
-    if a_hat.size != n:
-        raise ParameterError(f"bass_gura_feedback: need {n} poles, got {a_hat.size}")
-    return np.asarray(np.linalg.solve((q @ toeplitz_w(a_open)).T, a_hat - a_open), dtype=float)
+    return _bass_gura(a_, a_, b, poles, "bass_gura_feedback", "(A, b) is not controllable")
 
 
 def bass_gura_observer(a: ArrayLike, c: ArrayLike, poles: ArrayLike) -> NDArray[np.float64]:
@@ -163,16 +176,7 @@ def bass_gura_observer(a: ArrayLike, c: ArrayLike, poles: ArrayLike) -> NDArray[
     Returns k (n,). Raises ParameterError if (A, c) is not observable.
     """
     a_ = np.asarray(a, dtype=float)
-    c_ = np.asarray(c, dtype=float).reshape(-1)
-    n = _check_square(a_, c_, "bass_gura_observer")
-    nn = np.column_stack([np.linalg.matrix_power(a_.T, k) @ c_ for k in range(n)])
-    if np.linalg.matrix_rank(nn) < n:
-        raise ParameterError("bass_gura_observer: (A, c) is not observable")
-    a_open = poly_coefficients(np.linalg.eigvals(a_))
-    a_hat = poly_coefficients(poles)
-    if a_hat.size != n:
-        raise ParameterError(f"bass_gura_observer: need {n} poles, got {a_hat.size}")
-    return np.asarray(np.linalg.solve((nn @ toeplitz_w(a_open)).T, a_hat - a_open), dtype=float)
+    return _bass_gura(a_, a_.T, c, poles, "bass_gura_observer", "(A, c) is not observable")
 
 
 def thesis_gains(alpha: float, beta: float, pole: float | None = None) -> dict[str, float]:
@@ -244,13 +248,43 @@ class FrictionFeedforward:
         c = self.gain if gain is None else gain
         if self.law == "linear":
             return c * omega_hat
-        if self.width > 0:
-            return c * B.tanh(omega_hat / self.width)
-        return c * B.sign(omega_hat)
+        return c * sign_or_tanh(omega_hat, self.width > 0, self.width)
+
+
+class SampledMotorPredictor(StepMap):
+    """Base of the step maps that run the one-step predictor on the ZOH motor plant.
+
+    Subclasses are frozen dataclasses with the fields ``alpha`` [1/s], ``beta``
+    [rad/(V s²)] and ``ts`` [s]; the plant matrices are computed once per instance.
+    """
+
+    alpha: float
+    beta: float
+    ts: float
+
+    @cached_property
+    def _zoh(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        a, b, _ = motor_plant(self.alpha, self.beta)
+        return zoh(a, b, self.ts)
+
+    def matrices(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(Φ, Γ)`` of the ZOH plant [1], [rad/V, rad/(V s)] (computed once)."""
+        return self._zoh
+
+    def predict(self, th: Any, om: Any, u: Any, innov: Any, l1: Any, l2: Any) -> Any:
+        """The predicted estimate ``x̂⁺ = Φx̂ + Γu + l·innov`` as a vector [rad, rad/s].
+
+        th, om: estimate θ̂ [rad], ω̂ [rad/s]; u: voltage the observer sees [V];
+        innov: innovation y − θ̂ [rad]; l1 [1], l2 [1/s]: predictor gain
+        """
+        phi, gam = self.matrices()
+        th_n = phi[0, 0] * th + phi[0, 1] * om + gam[0] * u + l1 * innov
+        om_n = phi[1, 0] * th + phi[1, 1] * om + gam[1] * u + l2 * innov
+        return vertcat(th_n, om_n)
 
 
 @dataclass(frozen=True)
-class LuenbergerObserver(StepMap):
+class LuenbergerObserver(SampledMotorPredictor):
     """Discrete predictor observer ``x̂⁺ = Φx̂ + Γu + l(y − c x̂)`` for the motor plant.
 
     alpha: α [1/s]
@@ -285,15 +319,6 @@ class LuenbergerObserver(StepMap):
         l_ = bass_gura_observer(phi, [1.0, 0.0], z)
         return cls(alpha=alpha, beta=beta, gain=(float(l_[0]), float(l_[1])), ts=ts)
 
-    @cached_property
-    def _zoh(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        a, b, _ = motor_plant(self.alpha, self.beta)
-        return zoh(a, b, self.ts)
-
-    def matrices(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """``(Φ, Γ)`` of the ZOH plant [1], [rad/V, rad/(V s)] (computed once)."""
-        return self._zoh
-
     def defaults(self) -> dict[str, Any]:
         """Overridable parameters: l1 [1], l2 [1/s]."""
         return {"l1": self.gain[0], "l2": self.gain[1]}
@@ -306,16 +331,12 @@ class LuenbergerObserver(StepMap):
         """One sample: ``inputs = (u, y)`` [V, rad]; returns ``(x̂[k+1], x̂[k])``."""
         u, y = inputs
         q = self._params(p)
-        th, om = B.entries(x_c, 2)
-        phi, gam = self.matrices()
-        innov = y - th
-        th_n = phi[0, 0] * th + phi[0, 1] * om + gam[0] * u + q["l1"] * innov
-        om_n = phi[1, 0] * th + phi[1, 1] * om + gam[1] * u + q["l2"] * innov
-        return B.stack([th_n, om_n]), B.stack([th, om])
+        th, om = entries(x_c, 2)
+        return self.predict(th, om, u, y - th, q["l1"], q["l2"]), vertcat(th, om)
 
 
 @dataclass(frozen=True)
-class ObserverController(StepMap):
+class ObserverController(SampledMotorPredictor):
     """Observer-based position controller: observer + state feedback + reference gain
     + friction feedforward + output limit (thesis 2.3-2.5, 3.8, 5.7), sampled at Ts.
 
@@ -423,15 +444,6 @@ class ObserverController(StepMap):
         return cls.design(alpha, beta, p, p, ts, **kwargs)
 
     # -- matrices ----------------------------------------------------------------
-    @cached_property
-    def _zoh(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        a, b, _ = motor_plant(self.alpha, self.beta)
-        return zoh(a, b, self.ts)
-
-    def matrices(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """``(Φ, Γ)`` of the ZOH plant [1], [rad/V, rad/(V s)] (computed once)."""
-        return self._zoh
-
     def dc_reference_gain(self) -> float:
         """``N_r = 1/(c (I − Φ + Γgᵀ)⁻¹ Γ)`` [V/rad] (or the given ``reference_gain``)."""
         return self._nr
@@ -470,8 +482,7 @@ class ObserverController(StepMap):
         """
         r, y = inputs
         q = self._params(p)
-        th, om = B.entries(x_c, 2)
-        phi, gam = self.matrices()
+        th, om = entries(x_c, 2)
         if self.error_coordinates:
             y_obs = y - r
             u_fb = -q["g1"] * th - q["g2"] * om
@@ -479,9 +490,6 @@ class ObserverController(StepMap):
             y_obs = y
             u_fb = -q["g1"] * th - q["g2"] * om + q["nr"] * r
         u_ff = 0.0 if self.friction is None else self.friction(om, q["c_ff"])
-        u = B.clip(u_fb + u_ff, q["u_min"], q["u_max"])
+        u = clip(u_fb + u_ff, q["u_min"], q["u_max"])
         u_obs = u if self.ff_to_observer else u - u_ff
-        innov = y_obs - th
-        th_n = phi[0, 0] * th + phi[0, 1] * om + gam[0] * u_obs + q["l1"] * innov
-        om_n = phi[1, 0] * th + phi[1, 1] * om + gam[1] * u_obs + q["l2"] * innov
-        return B.stack([th_n, om_n]), u
+        return self.predict(th, om, u_obs, y_obs - th, q["l1"], q["l2"]), u

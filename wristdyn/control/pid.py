@@ -49,10 +49,10 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from wristdyn.control import _backend as B
 from wristdyn.control.base import StepMap
 from wristdyn.exceptions import ParameterError
 from wristdyn.params import require_nonnegative, require_positive
+from wristdyn.symbolic import clip, entries, is_symbolic, ops, vertcat
 
 PIDMethod = Literal["backward", "tustin"]
 DerivativeOn = Literal["error", "measurement"]
@@ -179,7 +179,7 @@ class PID(StepMap):
         q = self._params(p)
         kp, ti, td, tf, tt = q["kp"], q["ti"], q["td"], q["tf"], q["tt"]
         ts = self.ts
-        i_prev, d_prev, w_prev, e_prev = B.entries(x_c, 4)
+        i_prev, d_prev, w_prev, e_prev = entries(x_c, 4)
         e = r - y
         w = e if self.derivative_on == "error" else -y
         if self.method == "backward":
@@ -194,14 +194,15 @@ class PID(StepMap):
         if self.anti_windup == "clamping":
             hi = (v > q["u_max"]) * (di > 0)
             lo = (v < q["u_min"]) * (di < 0)
-            i_new = B.if_else(hi + lo > 0, i_prev, i_new)
+            held = hi + lo > 0
+            i_new = ops(held, i_prev, i_new).where(held, i_prev, i_new)
             v = pe + i_new + d
-        u = B.clip(v, q["u_min"], q["u_max"])
+        u = clip(v, q["u_min"], q["u_max"])
         if self.anti_windup == "back_calculation":
-            no_integral = not B.is_symbolic(ti) and math.isinf(float(ti))
+            no_integral = not is_symbolic(ti) and math.isinf(float(ti))
             kb = 0.0 if no_integral else ts / tt
             i_new = i_new + kb * (u - v)
-        return B.stack([i_new, d, w, e]), u
+        return vertcat(i_new, d, w, e), u
 
     def continuous_tf(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Continuous transfer function E → U of the unsaturated law (error form).

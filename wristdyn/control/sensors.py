@@ -33,9 +33,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from wristdyn.control import _backend as B
 from wristdyn.exceptions import ParameterError
 from wristdyn.params import require_nonnegative, require_positive, sourced
+from wristdyn.symbolic import clip, ops
 from wristdyn.units import deg2rad, v_per_krpm2vs
 
 
@@ -81,7 +81,9 @@ class ADC:
 
     def code(self, v: Any) -> Any:
         """Integer code (as float) of voltage v [V] → [1], in 0 … 2^bits − 1."""
-        return B.clip(B.round_half_up((v - self.v_lo) / self.lsb), 0.0, 2.0 ** int(self.bits) - 1.0)
+        x = (v - self.v_lo) / self.lsb
+        nearest = ops(x).floor(x + 0.5)  # round half up
+        return clip(nearest, 0.0, 2.0 ** int(self.bits) - 1.0)
 
     def quantise(self, v: Any) -> Any:
         """Voltage read back by the ADC [V] for input v [V]."""
@@ -220,7 +222,8 @@ class IncrementalEncoder:
 
     def count(self, theta: Any) -> Any:
         """Counter value (as float) at angle theta [rad] → [1] (zero at theta = 0)."""
-        return B.floor(theta / self.resolution)
+        x = theta / self.resolution
+        return ops(x).floor(x)
 
     def measure(self, theta: Any, quantise: bool = True) -> Any:
         """Measured angle [rad] for true angle theta [rad]; quantise=False is the identity."""

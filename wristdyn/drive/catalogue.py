@@ -550,17 +550,9 @@ def feedback_ms150_motor(back_emf: str = "effective") -> DCMotor:
         )
     if back_emf == "effective":
         return FeedbackMS150Motor()
-    m = FeedbackMS150Motor()
-    return DCMotor(
+    return FeedbackMS150Motor().plain_copy(
         name="Feedback MS150 (MT150F), K2 back-emf",
-        Kt=m.Kt,
         Ke=choices[back_emf].si,
-        R=m.R,
-        L=m.L,
-        J_rotor=m.J_rotor,
-        coulomb=m.coulomb,
-        viscous=m.viscous,
-        rated_voltage=m.rated_voltage,
         source="thesis table 2.2.2 with Ke = K2 = 60e-3 V s/rad (thesis 2.3 eq. 28)",
     )
 

@@ -28,10 +28,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from wristdyn.drive._ops import Value, ops
 from wristdyn.drive.motor import DEFAULT_EPS, arg, coulomb_sign
 from wristdyn.exceptions import ParameterError
 from wristdyn.params import require_positive
+from wristdyn.symbolic import Value, ops
 
 
 def _require_efficiency(owner: str, name: str, value: float) -> None:

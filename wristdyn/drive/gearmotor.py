@@ -34,10 +34,10 @@ from typing import Any
 
 import numpy as np
 
-from wristdyn.drive._ops import Value, as_numeric, ops
 from wristdyn.drive.gearbox import Gearbox
 from wristdyn.drive.motor import DEFAULT_EPS, DCMotor, arg, coulomb_sign
 from wristdyn.params import require_positive
+from wristdyn.symbolic import Value, as_numeric, clip, ops
 
 #: default smoothing width of the smooth voltage clip [V]
 DEFAULT_EPS_VOLTAGE = 0.05
@@ -160,11 +160,11 @@ class GearMotor:
         odd, strictly increasing, |u_a| < U, u_a(0) = 0, and within eps/2 of the exact clip.
         """
         lim = self.voltage_limit
-        o = ops(u)
         if smooth:
             require_positive("GearMotor.saturate", eps=eps)
+            o = ops(u)
             return 0.5 * (o.sqrt((u + lim) ** 2 + eps**2) - o.sqrt((u - lim) ** 2 + eps**2))
-        return o.fmin(o.fmax(u, -lim), lim)
+        return clip(u, -lim, lim)
 
     # --- armature ---------------------------------------------------------------------
 

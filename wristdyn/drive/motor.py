@@ -17,14 +17,14 @@ MS150, by an "effective" back-emf); the gap appears as a conversion term
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
 
-from wristdyn.drive._ops import Value, as_numeric, ops
 from wristdyn.exceptions import ParameterError
 from wristdyn.params import require_nonnegative, require_positive
+from wristdyn.symbolic import Value, as_numeric, sign_or_tanh
 
 #: default smoothing speed of the smooth Coulomb sign, tanh(ω/eps) [rad/s]
 DEFAULT_EPS = 1e-3
@@ -46,11 +46,9 @@ def coulomb_sign(omega: Value, smooth: bool = False, eps: float = DEFAULT_EPS) -
     Returns a value in [-1, 1] [1]; it always has the sign of ``omega``, so
     ``omega * coulomb_sign(omega) >= 0`` in both forms (a Coulomb term always dissipates).
     """
-    o = ops(omega)
     if smooth:
         require_positive("coulomb_sign", eps=eps)
-        return o.tanh(omega / eps)
-    return o.sign(omega)
+    return sign_or_tanh(omega, smooth, eps)
 
 
 @dataclass(frozen=True)
@@ -91,6 +89,16 @@ class DCMotor:
             rated_voltage=self.rated_voltage,
         )
         require_nonnegative(owner, L=self.L, coulomb=self.coulomb, viscous=self.viscous)
+
+    def plain_copy(self, **changes: Any) -> DCMotor:
+        """A plain :class:`DCMotor` with this motor's field values, some replaced.
+
+        changes: field name -> new value [SI unit of the field]; the result is validated.
+        A data-set subclass (whose fields cite their sources) becomes a plain DCMotor, so
+        no citation is kept for a changed value: say where it comes from in ``source``.
+        """
+        values = {f.name: getattr(self, f.name) for f in fields(DCMotor)}
+        return DCMotor(**{**values, **changes})
 
     # --- laws (numpy and CasADi) -------------------------------------------------------
 

@@ -16,7 +16,7 @@ The thesis measured its two GM14602D261 motors (thesis 3.3, figs. 3.3.6-3.3.7): 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -52,7 +52,7 @@ def scaled_motor(
     source: provenance string stored in the new motor
     Returns a plain :class:`DCMotor` (its fields no longer carry the catalogue citations).
     """
-    values = {f.name: getattr(motor, f.name) for f in fields(DCMotor)}
+    values: dict[str, float] = {}
     for key, factor in factors.items():
         if key not in SPREAD_PARAMETERS:
             raise UnknownNameError(
@@ -60,10 +60,12 @@ def scaled_motor(
             )
         targets = ("Kt", "Ke") if key == "K" else (key,)
         for t in targets:
-            values[t] = values[t] * float(factor)
-    values["name"] = name if name is not None else f"{motor.name} (scaled)"
-    values["source"] = source or f"{motor.name} scaled by {dict(factors)}"
-    return DCMotor(**values)
+            values[t] = values.get(t, getattr(motor, t)) * float(factor)
+    return motor.plain_copy(
+        **values,
+        name=name if name is not None else f"{motor.name} (scaled)",
+        source=source or f"{motor.name} scaled by {dict(factors)}",
+    )
 
 
 def random_spread(

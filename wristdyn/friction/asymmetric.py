@@ -22,24 +22,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from wristdyn.friction._ops import (
-    Ops,
-    Value,
-    backend,
-    check_eps,
-    param_list,
-    require_finite,
-    sign_or_tanh,
-)
 from wristdyn.friction._rig1 import RIG1_KINETIC, RIG1_KINETIC_SOURCE, RIG1_VISCOUS_SOURCE
+from wristdyn.friction.arguments import backend, check_eps, param_list, require_finite
 from wristdyn.friction.base import DEFAULT_EPS, LinearFrictionLaw
 from wristdyn.params import require_nonnegative, sourced
+from wristdyn.symbolic import Value, hstack, sign_or_tanh, vertcat
 
 _SYMMETRIC = "; assumption: symmetric until the two directions are identified separately"
 
 
-def _weights(ops: Ops, v: Value, smooth: bool, eps: float) -> tuple[Value, ...]:
-    s = sign_or_tanh(ops, v, smooth, eps)
+def _weights(v: Value, smooth: bool, eps: float) -> tuple[Value, ...]:
+    s = sign_or_tanh(v, smooth, eps)
     return (1 + s) / 2, (1 - s) / 2, s * (1 + s) / 2, s * (1 - s) / 2
 
 
@@ -87,8 +80,8 @@ class AsymmetricCoulombViscous(LinearFrictionLaw):
         check_eps("AsymmetricCoulombViscous", eps)
         params = param_list(p, self.parameter_names, "AsymmetricCoulombViscous")
         vp, vn, cp, cn, offset = params
-        ops, (v,) = backend([v], params)
-        wp, wn, c_pos, c_neg = _weights(ops, v, smooth, eps)
+        _, (v,) = backend([v], params)
+        wp, wn, c_pos, c_neg = _weights(v, smooth, eps)
         return -(vp * wp * v + vn * wn * v + cp * c_pos + cn * c_neg + offset)
 
     def regressor(self, v: Value, smooth: bool = False, eps: float = DEFAULT_EPS) -> Value:
@@ -98,6 +91,6 @@ class AsymmetricCoulombViscous(LinearFrictionLaw):
         """
         check_eps("AsymmetricCoulombViscous", eps)
         ops, (v,) = backend([v], [])
-        v = ops.column(v)
-        wp, wn, c_pos, c_neg = _weights(ops, v, smooth, eps)
-        return -ops.hstack([wp * v, wn * v, c_pos, c_neg, ops.ones_like(v)])
+        v = vertcat(v)
+        wp, wn, c_pos, c_neg = _weights(v, smooth, eps)
+        return -hstack([wp * v, wn * v, c_pos, c_neg, ops.ones_like(v)])

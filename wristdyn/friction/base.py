@@ -40,8 +40,8 @@ from dataclasses import dataclass
 from typing import Any, ClassVar, Self
 
 from wristdyn.exceptions import ParameterError, UnknownNameError
-from wristdyn.friction._ops import Value
 from wristdyn.params import NamedVector
+from wristdyn.symbolic import Value
 
 #: default smoothing velocity of the smooth forms [rad/s]
 DEFAULT_EPS = 1e-3

@@ -11,17 +11,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from wristdyn.friction._ops import (
-    Value,
-    backend,
-    check_eps,
-    param_list,
-    require_finite,
-    sign_or_tanh,
-)
 from wristdyn.friction._rig1 import RIG1_KINETIC, RIG1_KINETIC_SOURCE, RIG1_VISCOUS_SOURCE
+from wristdyn.friction.arguments import backend, check_eps, param_list, require_finite
 from wristdyn.friction.base import DEFAULT_EPS, LinearFrictionLaw
 from wristdyn.params import require_nonnegative, sourced
+from wristdyn.symbolic import Value, hstack, sign_or_tanh, vertcat
 
 
 @dataclass(frozen=True)
@@ -54,8 +48,8 @@ class CoulombViscous(LinearFrictionLaw):
         """
         check_eps("CoulombViscous", eps)
         viscous, coulomb, offset = param_list(p, self.parameter_names, "CoulombViscous")
-        ops, (v,) = backend([v], [viscous, coulomb, offset])
-        return -(viscous * v + coulomb * sign_or_tanh(ops, v, smooth, eps) + offset)
+        _, (v,) = backend([v], [viscous, coulomb, offset])
+        return -(viscous * v + coulomb * sign_or_tanh(v, smooth, eps) + offset)
 
     def regressor(self, v: Value, smooth: bool = False, eps: float = DEFAULT_EPS) -> Value:
         """Y(v) = −[v, s(v), 1] (N x 3) [rad/s, 1, 1], so τ_f = Y @ (viscous, coulomb, offset).
@@ -64,5 +58,5 @@ class CoulombViscous(LinearFrictionLaw):
         """
         check_eps("CoulombViscous", eps)
         ops, (v,) = backend([v], [])
-        v = ops.column(v)
-        return -ops.hstack([v, sign_or_tanh(ops, v, smooth, eps), ops.ones_like(v)])
+        v = vertcat(v)
+        return -hstack([v, sign_or_tanh(v, smooth, eps), ops.ones_like(v)])

@@ -20,7 +20,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from wristdyn.friction._ops import Value, backend, check_eps, param_list, sign_or_tanh
 from wristdyn.friction._rig1 import (
     RIG1_KINETIC,
     RIG1_KINETIC_SOURCE,
@@ -28,9 +27,11 @@ from wristdyn.friction._rig1 import (
     RIG1_STATIC_SOURCE,
     RIG1_VISCOUS_SOURCE,
 )
+from wristdyn.friction.arguments import backend, check_eps, param_list
 from wristdyn.friction.base import DEFAULT_EPS, FrictionLaw
 from wristdyn.friction.stribeck import Stribeck, stribeck_level, validate_stribeck
 from wristdyn.params import require_nonnegative, require_positive, sourced
+from wristdyn.symbolic import Value, sign_or_tanh
 
 
 @dataclass(frozen=True)
@@ -142,7 +143,7 @@ class LuGre(FrictionLaw):
         _, _, sigma2, coulomb, static, vs, expo = params
         ops, (v,) = backend([v], params)
         g = stribeck_level(ops, v, coulomb, static, vs, expo, smooth, eps)
-        return -(g * sign_or_tanh(ops, v, smooth, eps) + sigma2 * v)
+        return -(g * sign_or_tanh(v, smooth, eps) + sigma2 * v)
 
     def as_stribeck(self) -> Stribeck:
         """The Stribeck law equal to this law's steady state (viscous = sigma2)."""

@@ -37,7 +37,6 @@ from dataclasses import dataclass
 from typing import Any, ClassVar, NamedTuple
 
 from wristdyn.exceptions import ParameterError
-from wristdyn.friction._ops import Value, backend, check_eps, param_list, sign_or_tanh
 from wristdyn.friction._rig1 import (
     RIG1_KINETIC,
     RIG1_KINETIC_SOURCE,
@@ -45,8 +44,10 @@ from wristdyn.friction._rig1 import (
     RIG1_STATIC_SOURCE,
     RIG1_VISCOUS_SOURCE,
 )
+from wristdyn.friction.arguments import backend, check_eps, param_list
 from wristdyn.friction.base import DEFAULT_EPS, FrictionLaw
 from wristdyn.params import require_nonnegative, require_positive, sourced
+from wristdyn.symbolic import Value, sign_or_tanh
 
 
 class StickSlipStep(NamedTuple):
@@ -114,8 +115,8 @@ class KarnoppStiction(FrictionLaw):
         check_eps("KarnoppStiction", eps)
         params = param_list(p, self.parameter_names, "KarnoppStiction")
         viscous, coulomb, _ = params
-        ops, (v,) = backend([v], params)
-        return -(coulomb * sign_or_tanh(ops, v, smooth, eps) + viscous * v)
+        _, (v,) = backend([v], params)
+        return -(coulomb * sign_or_tanh(v, smooth, eps) + viscous * v)
 
     def karnopp_torque(self, v: Value, applied: Value, p: Any = None) -> Value:
         """Karnopp friction torque applied to the body [N m].

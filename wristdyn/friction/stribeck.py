@@ -21,7 +21,6 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from wristdyn.exceptions import ParameterError
-from wristdyn.friction._ops import Ops, Value, backend, check_eps, param_list, sign_or_tanh
 from wristdyn.friction._rig1 import (
     RIG1_KINETIC,
     RIG1_KINETIC_SOURCE,
@@ -29,8 +28,10 @@ from wristdyn.friction._rig1 import (
     RIG1_STATIC_SOURCE,
     RIG1_VISCOUS_SOURCE,
 )
+from wristdyn.friction.arguments import backend, check_eps, param_list
 from wristdyn.friction.base import DEFAULT_EPS, FrictionLaw
 from wristdyn.params import require_nonnegative, require_positive, sourced
+from wristdyn.symbolic import Ops, Value, sign_or_tanh
 
 
 def stribeck_level(
@@ -131,4 +132,4 @@ class Stribeck(FrictionLaw):
         viscous, coulomb, static, vs, expo = params
         ops, (v,) = backend([v], params)
         g = stribeck_level(ops, v, coulomb, static, vs, expo, smooth, eps)
-        return -(g * sign_or_tanh(ops, v, smooth, eps) + viscous * v)
+        return -(g * sign_or_tanh(v, smooth, eps) + viscous * v)

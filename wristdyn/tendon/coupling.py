@@ -49,7 +49,7 @@ import scipy.optimize
 from numpy.typing import ArrayLike, NDArray
 
 from wristdyn.exceptions import ConvergenceError, ParameterError, UnknownNameError
-from wristdyn.tendon._backend import is_casadi, matvec
+from wristdyn.symbolic import as_casadi, is_symbolic, matvec
 
 FloatArray = NDArray[np.float64]
 
@@ -211,7 +211,7 @@ class CouplingMatrix:
         T: tensions [N], shape (m,), or (k, m) for k states (numpy), or a CasADi m×1
         Returns τ_q [N m], shape (n,) / (k, n), or a CasADi n×1.
         """
-        if is_casadi(T):
+        if is_symbolic(T):
             return -matvec(self.R.T, T)
         T_arr = np.asarray(T, dtype=float)
         return -(T_arr @ self.R)
@@ -223,7 +223,7 @@ class CouplingMatrix:
         r_m: motor pulley radii [m], scalar or shape (m,)
         Returns τ_m [N m], same shape as T.
         """
-        return self._radii(r_m, casadi=is_casadi(T)) * T
+        return self._radii(r_m, casadi=is_symbolic(T)) * T
 
     def stretch(self, q: Any, theta_m: Any, r_m: Any, e0: Any = 0.0) -> Any:
         """Tendon stretch e = R q − r_m θ_m − e0.
@@ -234,15 +234,14 @@ class CouplingMatrix:
         e0: stretch offset [m], scalar or shape (m,) (home stretch is −e0)
         Returns e [m], shape (m,) or CasADi m×1.
         """
-        if is_casadi(q, theta_m, e0, r_m):
-            q_v = q if is_casadi(q) else ca.DM(np.asarray(q, dtype=float))
-            th_v = theta_m if is_casadi(theta_m) else ca.DM(np.asarray(theta_m, dtype=float))
-            e0_v = (
-                e0
-                if is_casadi(e0)
-                else ca.DM(np.broadcast_to(np.asarray(e0, dtype=float), (self.n_tendons,)).copy())
+        if is_symbolic(q, theta_m, e0, r_m):
+            if not is_symbolic(e0):
+                e0 = np.broadcast_to(np.asarray(e0, dtype=float), (self.n_tendons,)).copy()
+            return (
+                matvec(self.R, as_casadi(q))
+                - self._radii(r_m, casadi=True) * as_casadi(theta_m)
+                - as_casadi(e0)
             )
-            return matvec(self.R, q_v) - self._radii(r_m, casadi=True) * th_v - e0_v
         rm = self._radii(r_m, casadi=False)
         return (
             self.R @ np.asarray(q, dtype=float)
@@ -261,7 +260,7 @@ class CouplingMatrix:
         return self.stretch(q_dot, theta_m_dot, r_m, 0.0)
 
     def _radii(self, r_m: Any, casadi: bool) -> Any:
-        if is_casadi(r_m):
+        if is_symbolic(r_m):
             return r_m
         r = np.broadcast_to(np.asarray(r_m, dtype=float), (self.n_tendons,))
         for t, v in zip(self.tendon_names, r, strict=True):

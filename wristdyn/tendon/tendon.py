@@ -29,7 +29,7 @@ with σ the logistic function. For |e − s| ≥ n w and |k (e − s) + c ė| �
 from the exact law by at most (|k (e − s) + c ė| + 2 k w) e^(−n); it is never negative.
 
 Both laws use the same code on numpy floats/arrays and on CasADi SX/MX
-(:mod:`wristdyn.tendon._backend`).
+(:mod:`wristdyn.symbolic`).
 
 Cable with a tendon slack absorbing system (:class:`TSASTendon`, thesis 3.7): see its
 docstring.
@@ -44,12 +44,11 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-import casadi as ca
 import numpy as np
 
 from wristdyn.exceptions import ParameterError
 from wristdyn.params import require_nonnegative, require_positive, sourced
-from wristdyn.tendon._backend import is_casadi, ops, sigmoid, softplus
+from wristdyn.symbolic import entries, ops, sigmoid, softplus, vertcat
 
 _A = "assumption"
 
@@ -61,13 +60,6 @@ DYNEEMA_BRAID_MODULUS = 40e9
 #: effective Young's modulus of a 7×19 stainless steel wire rope on its nominal circular
 #: cross-section [Pa] — assumption: ≈ 100 GPa on the metallic area × ≈ 0.55 metallic fill.
 STEEL_7X19_MODULUS = 55e9
-
-
-def _out(x: Any) -> Any:
-    """Return numpy 0-d results as float, leave arrays and CasADi values alone."""
-    if isinstance(x, np.ndarray) and x.ndim == 0:
-        return float(x)
-    return x
 
 
 class TensionLaw(ABC):
@@ -172,7 +164,7 @@ class TendonParams(TensionLaw):
         """
         o = ops(e, e_dot)
         d = e - self.s
-        return _out(o.where(d > 0, o.fmax(self.k * d + self.c * e_dot, 0.0), 0.0))
+        return o.where(d > 0, o.fmax(self.k * d + self.c * e_dot, 0.0), 0.0)
 
     def tension_smooth(self, e: Any, e_dot: Any = 0.0, width: float | None = None) -> Any:
         """Smooth law T_w = σ((e − s)/w) · k w · softplus((k (e − s) + c ė)/(k w)).
@@ -184,18 +176,18 @@ class TendonParams(TensionLaw):
         require_positive("TendonParams.tension_smooth", width=w)
         d = e - self.s
         wf = self.k * w
-        return _out(sigmoid(d / w) * wf * softplus((self.k * d + self.c * e_dot) / wf))
+        return sigmoid(d / w) * wf * softplus((self.k * d + self.c * e_dot) / wf)
 
     def energy(self, e: Any) -> Any:
         """V(e) = ½ k max(0, e − s)² [J]. e: stretch [m]."""
         o = ops(e)
         d = o.fmax(e - self.s, 0.0)
-        return _out(0.5 * self.k * d * d)
+        return 0.5 * self.k * d * d
 
     def stiffness(self, e: Any) -> Any:
         """∂T/∂e at ė = 0: k if e > s else 0 [N/m]. e: stretch [m]."""
         o = ops(e)
-        return _out(o.where(e - self.s > 0, self.k, 0.0))
+        return o.where(e - self.s > 0, self.k, 0.0)
 
 
 @dataclass(frozen=True)
@@ -262,7 +254,7 @@ class TSASTendon(TensionLaw):
         o = ops(e)
         x = e - self.tendon.s
         a, b, c = self._lines(x)
-        return _out(o.fmax(0.0, o.fmax(c, o.fmin(a, b))))
+        return o.fmax(0.0, o.fmax(c, o.fmin(a, b)))
 
     def tension(self, e: Any, e_dot: Any = 0.0) -> Any:
         """Exact law T = max(0, T_el(e) + c ė) if e − s > −u_max, else 0.
@@ -273,7 +265,7 @@ class TSASTendon(TensionLaw):
         x = e - self.tendon.s
         a, b, c = self._lines(x)
         t_el = o.fmax(0.0, o.fmax(c, o.fmin(a, b)))
-        return _out(o.where(x + self.take_up > 0, o.fmax(t_el + self.tendon.c * e_dot, 0.0), 0.0))
+        return o.where(x + self.take_up > 0, o.fmax(t_el + self.tendon.c * e_dot, 0.0), 0.0)
 
     def tension_smooth(self, e: Any, e_dot: Any = 0.0, width: float | None = None) -> Any:
         """Smooth law: the max/min of the exact law replaced by softplus blends.
@@ -297,14 +289,14 @@ class TSASTendon(TensionLaw):
 
         inner = smax(c, -smax(-a, -b))
         gate = sigmoid((x + self.take_up) / w)
-        return _out(gate * wf * softplus((inner + self.tendon.c * e_dot) / wf))
+        return gate * wf * softplus((inner + self.tendon.c * e_dot) / wf)
 
     def absorber_take_up(self, e: Any) -> Any:
         """Path length u [m] the absorber takes up at stretch e [m] (quasi-static)."""
         o = ops(e)
         x = e - self.tendon.s
         t_el = self.elastic_tension(e)
-        return _out(o.fmin(o.fmax(t_el / self.tendon.k - x, 0.0), self.take_up))
+        return o.fmin(o.fmax(t_el / self.tendon.k - x, 0.0), self.take_up)
 
     def energy(self, e: Any) -> Any:
         """V(e) [J], cable plus absorber spring, see the class docstring. e: [m]."""
@@ -313,7 +305,7 @@ class TSASTendon(TensionLaw):
         u = self.absorber_take_up(e)
         cable = o.fmax(x + u, 0.0)
         comp = self.take_up - u
-        return _out(
+        return (
             0.5 * self.tendon.k * cable * cable + self.preload * comp + 0.5 * self.k_s * comp * comp
         )
 
@@ -325,7 +317,7 @@ class TSASTendon(TensionLaw):
         a, b, c = self._lines(x)
         series = k * self.k_s / (k + self.k_s)
         in_b = (b < a) * (b > c)
-        return _out(o.where(x + self.take_up > 0, o.where(in_b, series, k), 0.0))
+        return o.where(x + self.take_up > 0, o.where(in_b, series, k), 0.0)
 
 
 def tensions(laws: Sequence[TensionLaw], e: Any, e_dot: Any = None, smooth: bool = False) -> Any:
@@ -338,14 +330,10 @@ def tensions(laws: Sequence[TensionLaw], e: Any, e_dot: Any = None, smooth: bool
     Returns T [N], shape (m,) or CasADi m×1.
     """
     m = len(laws)
-    if e_dot is None:
-        e_dot = ca.DM.zeros(m) if is_casadi(e) else np.zeros(m)
+    e_i = entries(e, m, what="e")
+    ed_i = [0.0] * m if e_dot is None else entries(e_dot, m, what="e_dot")
     f = [(law.tension_smooth if smooth else law.tension) for law in laws]
-    if is_casadi(e, e_dot):
-        return ca.vertcat(*[f[i](e[i], e_dot[i]) for i in range(m)])
-    e_a = np.asarray(e, dtype=float)
-    ed_a = np.asarray(e_dot, dtype=float)
-    return np.array([f[i](e_a[i], ed_a[i]) for i in range(m)], dtype=float)
+    return vertcat(*[f[i](e_i[i], ed_i[i]) for i in range(m)])
 
 
 def total_energy(laws: Sequence[TensionLaw], e: Any) -> Any:
@@ -353,7 +341,7 @@ def total_energy(laws: Sequence[TensionLaw], e: Any) -> Any:
     total: Any = 0.0
     for i, law in enumerate(laws):
         total = total + law.energy(e[i])
-    return _out(total) if not is_casadi(total) else total
+    return total
 
 
 def offsets(laws: Sequence[TensionLaw]) -> np.ndarray:
