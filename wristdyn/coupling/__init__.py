@@ -1,0 +1,82 @@
+"""Cross-coupling of a tendon-driven wrist: inertial, transmission and closed-loop.
+
+Thesis 5.5 defines cross-coupling as the rotation of one joint caused by the rotation of
+another, in degrees per degree (or %), and names two causes: backlash from tendon slack
+(a major concern) and inertia (ignored below 10 rpm). This package measures each:
+
+* :mod:`~wristdyn.coupling.inertial` — from Pinocchio's M(q) and C(q, q̇) q̇ over the
+  workspace: normalised mass coupling, induced accelerations (joint free / held),
+  velocity-product torques against friction and motor torque;
+* :mod:`~wristdyn.coupling.transmission` — from the coupling matrix R and the tendon
+  laws: locked-motor and servoed static coupling, slack free play and the hysteresis
+  loops it draws, loads (gravity, payload);
+* :mod:`~wristdyn.coupling.servo` — in closed-loop simulation of the exact plant under
+  the rig's controllers, step and sinusoid on one axis, the others held at zero;
+* :mod:`~wristdyn.coupling.report` — the per-pair deg/deg table and the verdict on the
+  thesis's claim.
+
+Convention everywhere: a coupling matrix C has rows = the responding joint j and
+columns = the moved joint i, C[j, i] in rad/rad (= deg/deg), C[i, i] = 1; the pair
+"i → j" names C[j, i].
+"""
+
+from wristdyn.coupling.inertial import (
+    InertialMaps,
+    JointTorqueBudget,
+    centrifugal_matrix,
+    drive_inertia,
+    drive_limited_acceleration,
+    free_acceleration_coupling,
+    held_reaction,
+    inertial_maps,
+    mass_matrix,
+    normalized_coupling,
+    speed_for_torque,
+    speed_sets,
+    torque_budget,
+    velocity_torques,
+    worst_velocity_torque,
+)
+from wristdyn.coupling.transmission import (
+    HysteresisLoop,
+    free_play,
+    gravity_load,
+    hysteresis_loop,
+    load_coupling,
+    locked_motor_coupling,
+    lost_length_laws,
+    servoed_coupling,
+    sweep_path,
+    with_payload,
+)
+from wristdyn.coupling.workspace import WorkspaceGrid, workspace_grid
+
+__all__ = [
+    "HysteresisLoop",
+    "InertialMaps",
+    "JointTorqueBudget",
+    "WorkspaceGrid",
+    "centrifugal_matrix",
+    "drive_inertia",
+    "drive_limited_acceleration",
+    "free_acceleration_coupling",
+    "free_play",
+    "gravity_load",
+    "held_reaction",
+    "hysteresis_loop",
+    "inertial_maps",
+    "load_coupling",
+    "locked_motor_coupling",
+    "lost_length_laws",
+    "mass_matrix",
+    "normalized_coupling",
+    "servoed_coupling",
+    "speed_for_torque",
+    "speed_sets",
+    "sweep_path",
+    "torque_budget",
+    "velocity_torques",
+    "with_payload",
+    "workspace_grid",
+    "worst_velocity_torque",
+]
