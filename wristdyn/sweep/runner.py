@@ -126,7 +126,9 @@ class Progress:
         s.flush()
 
 
-def manifest_for(spec: SweepSpec, plan: SweepPlan, columns: list[tuple[str, str]]) -> dict:  # type: ignore[type-arg]
+def manifest_for(
+    spec: SweepSpec, plan: SweepPlan, columns: list[tuple[str, str]]
+) -> dict[str, Any]:
     """The manifest of a sweep: spec, digest, seed, chunking, code and library versions,
     result columns with units."""
     import casadi

@@ -97,7 +97,8 @@ class Scenario:
 
         self.spec = spec
         sc = spec.scenario
-        self.plant = rig_plant(spec.rig, **dict(group))
+        changes: dict[str, Any] = dict(group)
+        self.plant = rig_plant(spec.rig, **changes)
         self.sim_plant = sensed_plant(self.plant)
         ctl = (cascade_controller if sc.controller == "cascade" else observer_controller)(
             self.plant
@@ -151,7 +152,8 @@ class Scenario:
         if not np.any(self.sigma > 0):
             return None
         k = self.reference.shape[0]
-        return np.stack([measurement_noise(self.sim_plant, k, self.sigma, int(s)) for s in seeds])
+        sigma = self.sigma.tolist()
+        return np.stack([measurement_noise(self.sim_plant, k, sigma, int(s)) for s in seeds])
 
     def warm(self) -> bool:
         """Build (or load from the disk cache) the compiled library a chunk uses.

@@ -92,7 +92,7 @@ class ResultStore:
 
     def finished(self, chunks: Iterable[Chunk]) -> set[int]:
         """Ids of the chunks whose partition exists with the right number of rows."""
-        present = {}
+        present: dict[int, Path] = {}
         if self.data.is_dir():
             for p in self.data.iterdir():
                 m = _PART.match(p.name)
@@ -100,11 +100,11 @@ class ResultStore:
                     present[int(m.group(1))] = p
         done = set()
         for c in chunks:
-            p = present.get(c.id)
-            if p is None:
+            path = present.get(c.id)
+            if path is None:
                 continue
             try:
-                if pq.read_metadata(p).num_rows == c.size:
+                if pq.read_metadata(path).num_rows == c.size:
                     done.add(c.id)
             except (OSError, pa.ArrowInvalid):
                 continue  # unreadable: recompute (the rename makes this unlikely)
@@ -146,8 +146,12 @@ class ResultStore:
             return True
         self.data.mkdir(parents=True, exist_ok=True)
         text = json.dumps(manifest, indent=2, default=str) + "\n"
-        atomic_write(self.manifest_path, lambda fh: fh.write(text.encode()))
+        atomic_write(self.manifest_path, lambda fh: _write_bytes(fh, text.encode()))
         return False
+
+
+def _write_bytes(fh: IO[bytes], data: bytes) -> None:
+    fh.write(data)
 
 
 def read_results(out: str | Path) -> pa.Table:
