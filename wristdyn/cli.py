@@ -6,6 +6,8 @@ Subcommands:
   summary [--out DIR]        dynamics summary of both rigs (the quick-start main job)
   params RIG                 every parameter of a rig with its unit and source
   calibrate                  the wrist's 10 V no-load joint speeds vs thesis 5.7
+  view RIG [--trace FILE] [--html FILE]
+                             Meshcat viewer with tendons (tension colour, slack)
   study NAME|all [--out DIR] [--short]
                              thesis reproduction and analysis studies (studies/*.py)
 """
@@ -102,6 +104,9 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--out", default="results", help="results folder (default: results)")
     st.add_argument("--short", action="store_true", help="short mode (CI)")
     st.set_defaults(func=_cmd_study)
+    from wristdyn.view_cli import add_parser as add_view
+
+    add_view(sub)
     return p
 
 
