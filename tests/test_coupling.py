@@ -119,7 +119,7 @@ def test_hysteresis_width_equals_the_pair_slack_quasi_static() -> None:
 def test_hysteresis_width_in_a_slow_simulation_of_the_plant(wrist: RigModel) -> None:
     """The dynamic plant (exact laws, RK4), gravity off, Y swept slowly back and forth by a
     P loop on its own (taut) pair, the other motors at 0 V: Z's loop width against Y matches
-    quasi-static free play 2 (b − T0/k)/r_Z within 3 %."""
+    the quasi-static free play 2 (b − T0/k)/r_Z within 3 %."""
     from wristdyn.closed_loop import sensed_plant
     from wristdyn.coupling.servo import LinkDynamicsPlant
     from wristdyn.simulation import ClosedLoop, Controller, SimOptions
@@ -285,3 +285,24 @@ def test_payload_adds_its_inertia_at_the_hand(wrist: RigModel) -> None:
     dXX = mass_matrix(heavy, d1, q)[2, 2] - mass_matrix(wrist.model, d0, q)[2, 2]
     assert dXX == pytest.approx(m * (c[1] ** 2 + c[2] ** 2) + 0.4 * m * rho**2, rel=1e-12)
     assert np.isclose(free_acceleration_coupling(mass_matrix(heavy, d1, q))[2, 2], 1.0)
+
+
+def test_fast_cable_equilibrium_matches_the_tendon_package_solver() -> None:
+    """The damped-Newton locked-motor equilibrium used by the sweeps equals
+    wristdyn.tendon.analysis.locked_motor_equilibrium (trust-region) at seeded random
+    motor angles, loads, start points and slack (abs 1e-10 rad)."""
+    from wristdyn.coupling.transmission import cable_equilibrium
+    from wristdyn.tendon.analysis import locked_motor_equilibrium
+
+    drive = SphericalWrist3Dof().drive_train()
+    rng = np.random.default_rng(21)
+    for slack in (0.0, 0.4e-3, 1.0e-3):
+        laws = lost_length_laws(drive.tendons, slack)
+        for _ in range(4):
+            th = rng.uniform(-0.02, 0.02, 6)
+            tau = rng.uniform(-0.05, 0.05, 3)
+            q0 = rng.uniform(-0.3, 0.3, 3)
+            fixed = {str(rng.choice(JOINTS)): float(rng.uniform(-0.3, 0.3))}
+            a = cable_equilibrium(drive.coupling, laws, drive.r_m, th, fixed, tau, q0)
+            b = locked_motor_equilibrium(drive.coupling, laws, drive.r_m, th, fixed, tau, q0)
+            assert np.allclose(a, b, rtol=0, atol=1e-10)

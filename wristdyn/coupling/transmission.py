@@ -48,7 +48,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from wristdyn.exceptions import ParameterError
+from wristdyn.exceptions import ConvergenceError, ParameterError
 from wristdyn.tendon.analysis import (
     local_stiffness,
     locked_motor_equilibrium,
@@ -262,6 +262,81 @@ class HysteresisLoop:
         return float(np.mean(slopes)) if slopes else float("nan")
 
 
+def cable_equilibrium(
+    coupling: CouplingMatrix,
+    laws: Sequence[TendonParams],
+    r_m: ArrayLike,
+    theta_m: ArrayLike,
+    fixed: dict[str, float],
+    tau_ext: ArrayLike | None = None,
+    q0: ArrayLike | None = None,
+    regularization: float = 1e-9,
+    max_iter: int = 200,
+) -> FloatArray:
+    """Locked-motor equilibrium for cable tendons by damped Newton steps (fast path).
+
+    Minimises the same convex, piecewise quadratic potential as
+    :func:`~wristdyn.tendon.analysis.locked_motor_equilibrium`,
+    Π(q) = Σ ½ k_t max(0, e_t − s_t)² − τ_extᵀ q + ½ ε ‖q − q0‖², over the joints not in
+    ``fixed``: Newton steps on ∇Π = Rᵀ T − τ_ext + ε (q − q0) with the exact piecewise
+    Hessian Rᵀ diag(k [e > s]) R + ε I and backtracking on Π (so it also crosses slack
+    deadbands, where only ε holds a joint). Tendon damping plays no part (statics).
+    laws: :class:`TendonParams` per tendon; r_m: motor pulley radii [m]
+    theta_m: locked motor angles [rad]; fixed: {joint: angle [rad]}
+    tau_ext: external joint torques [N m] (None: zero); q0: start and proximal point [rad]
+    regularization: relative proximal stiffness ε [1] (scaled by max k · max|R|²)
+    Returns q [rad], shape (n,); ConvergenceError if the gradient does not vanish.
+    """
+    n = coupling.n_joints
+    R = coupling.R
+    k = np.array([law.k for law in laws], dtype=float)
+    s = np.array([law.s for law in laws], dtype=float)
+    e0 = np.array([law.e0 for law in laws], dtype=float)
+    rm = np.broadcast_to(np.asarray(r_m, dtype=float), (coupling.n_tendons,))
+    th = np.asarray(theta_m, dtype=float)
+    tau = np.zeros(n) if tau_ext is None else np.asarray(tau_ext, dtype=float)
+    qp = np.zeros(n) if q0 is None else np.asarray(q0, dtype=float).copy()
+    for j, v in fixed.items():
+        qp[coupling.joint_index(j)] = float(v)
+    free = np.array([i for i in range(n) if coupling.joint_names[i] not in fixed], dtype=int)
+    if free.size == 0:
+        return qp
+    scale = float(np.max(k)) * float(np.max(np.abs(R))) ** 2
+    eps = regularization * scale
+    Rf = R[:, free]
+    base = R @ qp - rm * th - e0 - Rf @ qp[free]
+    z0 = qp[free].copy()
+
+    def parts(z: FloatArray) -> tuple[float, FloatArray, FloatArray]:
+        d = base + Rf @ z - s
+        dp = np.maximum(d, 0.0)
+        dz = z - z0
+        val = 0.5 * float(k @ (dp * dp)) - float(tau[free] @ z) + 0.5 * eps * float(dz @ dz)
+        grad = Rf.T @ (k * dp) - tau[free] + eps * dz
+        return val, grad, d
+
+    z = z0.copy()
+    val, grad, d = parts(z)
+    tol = 1e-13 * scale + 1e-12 * float(np.max(np.abs(tau), initial=0.0))
+    for _ in range(max_iter):
+        if float(np.max(np.abs(grad))) <= tol:
+            break
+        H = Rf.T @ ((k * (d > 0))[:, None] * Rf) + eps * np.eye(free.size)
+        step = -np.linalg.solve(H, grad)
+        t, slope = 1.0, float(grad @ step)
+        while True:
+            v2, g2, d2 = parts(z + t * step)
+            if v2 <= val + 1e-4 * t * slope or t < 1e-14:
+                break
+            t *= 0.5
+        z, val, grad, d = z + t * step, v2, g2, d2
+    else:
+        raise ConvergenceError(f"cable_equilibrium: no convergence (|grad| {np.abs(grad).max()})")
+    q = qp.copy()
+    q[free] = z
+    return q
+
+
 def sweep_path(amplitude: float, n: int, cycles: float = 1.25) -> tuple[FloatArray, FloatArray]:
     """Triangle path 0 → +A → −A → +A … [rad] and its direction (±1).
 
@@ -294,15 +369,17 @@ def hysteresis_loop(
     load: Load | None = None,
     theta_m: ArrayLike | None = None,
     q_start: ArrayLike | None = None,
-    iterations: int = 4,
+    iterations: int = 6,
+    tol: float = 1e-9,
 ) -> HysteresisLoop:
     """Sweep ``moved`` through a triangle path with the motors locked (quasi-static).
 
-    Each point is :func:`~wristdyn.tendon.analysis.locked_motor_equilibrium` with the
+    Each point is the locked-motor equilibrium (:func:`cable_equilibrium` for cable
+    tendons, else :func:`~wristdyn.tendon.analysis.locked_motor_equilibrium`) with the
     swept joint fixed and the previous point as the proximal anchor (a joint left free in
     a deadband stays where it was, as friction keeps it). ``load(q)`` gives external
     joint torques τ_ext(q) [N m] (e.g. −g(q)); it is solved by fixed-point iteration
-    (``iterations`` per point).
+    (at most ``iterations`` per point, until the joints move less than ``tol`` [rad]).
     amplitude: sweep amplitude [rad]; n: points per quarter cycle; cycles: sweep length
     theta_m: locked motor angles [rad] (None: zero); q_start: start [rad] (None: zero)
     """
@@ -310,15 +387,27 @@ def hysteresis_loop(
     th = np.zeros(coupling.n_tendons) if theta_m is None else np.asarray(theta_m, float)
     q = np.zeros(coupling.n_joints) if q_start is None else np.asarray(q_start, float).copy()
     out = np.empty((path.size, coupling.n_joints))
+    cables = [law for law in laws if isinstance(law, TendonParams)]
+    if len(cables) != len(laws):
+        cables = []
     for s, v in enumerate(path):
         q_prev = q.copy()
         q_prev[coupling.joint_index(moved)] = v
         q = q_prev
         for _ in range(max(1, iterations) if load is not None else 1):
             tau = None if load is None else load(q)
-            q = locked_motor_equilibrium(
-                coupling, laws, r_m, th, fixed={moved: float(v)}, tau_ext=tau, q0=q_prev
-            )
+            if cables:
+                q_new = cable_equilibrium(
+                    coupling, cables, r_m, th, {moved: float(v)}, tau_ext=tau, q0=q_prev
+                )
+            else:
+                q_new = locked_motor_equilibrium(
+                    coupling, laws, r_m, th, fixed={moved: float(v)}, tau_ext=tau, q0=q_prev
+                )
+            done = float(np.max(np.abs(q_new - q))) < tol
+            q = q_new
+            if done:
+                break
         out[s] = q
     return HysteresisLoop(tuple(coupling.joint_names), moved, path, out, dirs)
 
