@@ -216,8 +216,7 @@ def run_sweep(
         stream=progress,
     )
     t0 = time.perf_counter()
-    for g in sorted({c.group for c in todo}):
-        scenario_for(spec, g, plan.groups[g]).warm()
+    warm_libraries([scenario_for(spec, g, plan.groups[g]) for g in sorted({c.group for c in todo})])
     warm = time.perf_counter() - t0
     prog._t0 = time.perf_counter()
     if todo and progress is not None:
@@ -254,6 +253,19 @@ def run_sweep(
         workers=n_workers,
         runs_computed=sum(r.chunk.size for r in results),
     )
+
+
+def warm_libraries(scenarios: list[Any]) -> None:
+    """Compile the batch libraries of the scenarios into the disk cache, the compilers
+    running concurrently (one thread per core; CasADi's own work stays under the GIL)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    if len(scenarios) <= 1:
+        for sc in scenarios:
+            sc.warm()
+        return
+    with ThreadPoolExecutor(max_workers=min(len(scenarios), os.cpu_count() or 1)) as pool:
+        list(pool.map(lambda sc: sc.warm(), scenarios))
 
 
 def local_cluster(workers: int | None = None) -> Any:

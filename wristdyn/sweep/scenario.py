@@ -108,7 +108,7 @@ class Scenario:
         if sc.kind == "identify":
             self.identifier = identifier_from(dict(sc.identify), self.plant, "scenario.identify")
             log += [g for g in self.identifier.needs if g not in log]
-        self.options = SimOptions(method=sc.method, n_sub=sc.n_sub, log=tuple(log))
+        self.options = SimOptions(method=sc.method, n_sub=sc.n_sub, log=tuple(log), flags=sc.flags)
         self.loop = ClosedLoop(self.sim_plant, ctl, self.options)
         amp = dict(sc.reference.amplitude)
         if sc.reference.kind == "step":

@@ -14,7 +14,7 @@ the parameters with their grids or distributions, the metrics, the seed and the 
     kind = "closed_loop"            # or "identify" (simulate, then identify per run)
     controller = "cascade"          # or "observer"
     duration = { value = 2.0, unit = "s" }
-    options = { method = "rk4", n_sub = 10 }
+    options = { method = "rk4", n_sub = 10, flags = ["-O3"] }
 
     [scenario.reference]
     kind = "sine"                   # or "step"
@@ -128,6 +128,8 @@ class ScenarioSpec:
     duration: run length [s]; reference: :class:`ReferenceSpec`
     noise: (output name, σ [output SI unit]) for every sensor channel with noise
     method, n_sub: integration scheme and substeps per tick (SimOptions)
+    flags: compiler flags of the generated code (e.g. ``["-O1"]`` compiles the wrist's
+        batch in ~7 s instead of ~16 s at -O3)
     identify: the identifier's options (``method`` and its own keys), identify only
     """
 
@@ -138,6 +140,7 @@ class ScenarioSpec:
     noise: tuple[tuple[str, float], ...]
     method: str
     n_sub: int | None
+    flags: tuple[str, ...] = ("-O3",)
     identify: tuple[tuple[str, Any], ...] = ()
 
 
@@ -264,13 +267,16 @@ def _scenario(t: dict[str, Any], plant: Any) -> ScenarioSpec:
     opts = t.get("options", {})
     if not isinstance(opts, dict):
         raise SpecError(f"scenario.options: expected a table, got {opts!r}")
-    _keys(opts, {"method", "n_sub"}, "scenario.options")
+    _keys(opts, {"method", "n_sub", "flags"}, "scenario.options")
     method = opts.get("method", "rk4")
     if method not in SCHEMES:
         raise SpecError(f"scenario.options.method: unknown {method!r}; known: {', '.join(SCHEMES)}")
     n_sub = opts.get("n_sub")
     if n_sub is not None:
         n_sub = _integer(n_sub, "scenario.options.n_sub", 1)
+    flags = opts.get("flags", ["-O3"])
+    if not isinstance(flags, list) or not all(isinstance(f, str) for f in flags):
+        raise SpecError(f"scenario.options.flags: expected a list of compiler flags, got {flags!r}")
     ident: tuple[tuple[str, Any], ...] = ()
     if kind == "identify":
         from wristdyn.sweep.identify import identifier_from
@@ -282,7 +288,7 @@ def _scenario(t: dict[str, Any], plant: Any) -> ScenarioSpec:
         ident = tuple(sorted(it.items()))
     elif "identify" in t:
         raise SpecError("scenario.identify: only for kind = 'identify'")
-    return ScenarioSpec(kind, ctl, duration, ref, noise, method, n_sub, ident)
+    return ScenarioSpec(kind, ctl, duration, ref, noise, method, n_sub, tuple(flags), ident)
 
 
 def _reference(t: dict[str, Any], plant: Any) -> ReferenceSpec:
