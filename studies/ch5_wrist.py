@@ -76,8 +76,9 @@ def _progress(text: str) -> None:
 
 @dataclass(frozen=True)
 class OpenLoopRun:
-    """All three pairs at ±voltage at once from rest: time [s], joint speeds (K, 3)
-    [rad/s] in plant joint order, and the mean speed over the second half [rad/s]."""
+    """Open-loop run from rest: time (K,) [s], joint speeds (K, 3) [rad/s] in plant joint
+    order, the mean speed over the second half [rad/s] and the first time each joint
+    reaches 63.2 % of that mean [s] (the joint speeds carry the tendons' elastic mode)."""
 
     time: FloatArray
     speed: FloatArray
@@ -85,20 +86,27 @@ class OpenLoopRun:
     rise_time: dict[str, float]
 
 
-def common_input_run(
-    plant: Plant, voltage: float = 10.0, duration: float = 0.6, start: float = -0.3
+def open_loop_run(
+    plant: Plant,
+    driven: tuple[str, ...],
+    voltage: float = 10.0,
+    duration: float = 0.6,
+    start: float = -0.3,
 ) -> OpenLoopRun:
-    """Every ``+`` motor at +voltage and every ``−`` motor at −voltage [V] at once (the
-    thesis's "common input", fig. 5.6.1), all joints from rest at ``start`` [rad]; CVODES
-    on the smooth plant (as :func:`wristdyn.calibration.no_load_speeds`). rise_time: first
-    time a joint reaches 63.2 % of its final mean speed [s]."""
+    """The ``+`` motors of the ``driven`` joints at +voltage, their ``−`` motors at
+    −voltage [V], every other motor at 0 V; all joints from rest at ``start`` [rad];
+    CVODES (rtol 1e-8) on the smooth plant, as :func:`wristdyn.calibration.no_load_speeds`.
+    All three joints driven is the thesis's "common input" (fig. 5.6.1)."""
     f = plant.ode()
     x = ca.SX.sym("x", plant.nx)
     u = ca.SX.sym("u", plant.m)
     dae = {"x": x, "p": u, "ode": f(x, u, ca.DM(plant.parameters().array))}
     grid = np.linspace(0.0, duration, 601)
-    sim = ca.integrator("common", "cvodes", dae, 0.0, grid[1:], {"reltol": 1e-8, "abstol": 1e-10})
-    uu = np.array([voltage if t.endswith("+") else -voltage for t in plant.tendon_names])
+    sim = ca.integrator("ol", "cvodes", dae, 0.0, grid[1:], {"reltol": 1e-8, "abstol": 1e-10})
+    uu = np.zeros(plant.m)
+    for k, (t, d) in enumerate(zip(plant.tendon_names, plant.drive.coupling.drives, strict=True)):
+        if d in driven:
+            uu[k] = voltage if t.endswith("+") else -voltage
     xs = np.array(sim(x0=plant.initial_state(np.full(plant.n, start)), p=uu)["xf"])
     v = np.vstack([np.zeros((1, plant.n)), xs[plant.n : 2 * plant.n, :].T])
     half = grid >= duration / 2
@@ -106,7 +114,7 @@ def common_input_run(
     rise = {}
     for k, j in enumerate(plant.joint_names):
         hit = np.flatnonzero(v[:, k] >= (1 - math.exp(-1)) * mean[j])
-        rise[j] = float(grid[hit[0]]) if hit.size else math.nan
+        rise[j] = float(grid[hit[0]]) if hit.size and j in driven else math.nan
     return OpenLoopRun(grid, v, mean, rise)
 
 
@@ -174,13 +182,15 @@ def step_metrics(t: FloatArray, q: FloatArray, target: float, band: float = BAND
 @dataclass(frozen=True)
 class SineMetrics:
     """Tracking of one axis: mean and max |q_ref − q| [deg], time of the max [s], peak
-    joint speed [deg/s], fraction of the run with the pair voltage at its limit [1]."""
+    joint speed [deg/s], fraction of the run with the pair voltage at its limit [1] and
+    the mean |speed| over those samples [deg/s] (nan: never at the limit)."""
 
     mean_error: float
     max_error: float
     max_error_time: float
     peak_speed: float
     saturated_fraction: float
+    saturated_speed: float
 
 
 def sine_metrics(tr: Trace, joint: str, u_limit: float) -> SineMetrics:
@@ -188,12 +198,14 @@ def sine_metrics(tr: Trace, joint: str, u_limit: float) -> SineMetrics:
     e = np.abs(rad2deg(tr[f"q_ref.{joint}"] - tr[f"q.{joint}"]))
     k = int(np.argmax(e))
     sat = np.abs(tr[f"u.{joint}+"]) >= u_limit * (1 - 1e-6)
+    speed = np.abs(rad2deg(tr[f"v.{joint}"]))
     return SineMetrics(
         float(np.mean(e)),
         float(e[k]),
         float(tr.time[k]),
-        float(np.max(np.abs(rad2deg(tr[f"v.{joint}"])))),
+        float(np.max(speed)),
         float(np.mean(sat)),
+        float(np.mean(speed[sat])) if sat.any() else math.nan,
     )
 
 
@@ -243,16 +255,19 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
 
     # (a) ------------------------------------------------------------------ open loop
     t0 = time.perf_counter()
-    alone = {r.joint: r for r in no_load_speeds()}
-    common = common_input_run(smooth, voltage=u_lim)
+    calib = {r.joint: r for r in no_load_speeds()}
+    alone = {j: open_loop_run(smooth, (j,), voltage=u_lim) for j in AXES}
+    common = open_loop_run(smooth, AXES, voltage=u_lim)
     rigid = rigid_tendon_speeds(plant, voltage=u_lim)
     _progress(f"open loop: alone and common input in {time.perf_counter() - t0:.1f} s")
     for j in AXES:
         rep.add(
             f"no_load_alone_{j}_deg_s",
-            alone[j].model_deg_s,
+            calib[j].model_deg_s,
             THESIS_NO_LOAD_DEG_S[j],
-            "deg/s; this axis's pair at ±10 V, others at 0 V (the calibration)",
+            f"deg/s; this axis's pair at ±10 V, others at 0 V (calibration.no_load_speeds; "
+            f"the same run here: {rad2deg(alone[j].mean_speed[j]):.2f}); "
+            f"63 % rise {1000 * alone[j].rise_time[j]:.0f} ms",
             label=f"10 V speed {j}, axis alone [deg/s]",
         )
     for j in AXES:
@@ -271,12 +286,13 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
         "Z and X tendons pass over idlers on the proximal axes (coupling rows Z±: "
         f"{r_mat[2].tolist()}, X±: {r_mat[4].tolist()} m), so with rigid tendons a joint's "
         "speed is its motors' speed less the idler terms of the axes below it, "
-        "v = R⁺ r_m ω_m. The thesis saw X and Z 'very similar' under common input, which "
-        "needs routings without idler terms (tendons through the axes). All three axes "
-        "reach speed with the same time constant (≈ 1/α): the motors' rotor inertia "
-        "reflected through 107:1 and the pulleys is > 99.9 % of every joint's inertia "
-        "(J_eq below), so neither Y's speed nor its lag comes from the link's inertia "
-        "(thesis 5.6)."
+        "v = R⁺ r_m ω_m (Y, the base, is unchanged). The thesis saw X and Z 'very similar' "
+        "under common input, which needs routings without idler terms (tendons through the "
+        "axes). Every axis reaches its speed within a few tens of ms (1/α = "
+        f"{1000 / joint_motor_model(plant, 'X').alpha:.0f} ms, plus the tendons' elastic "
+        "ringing): the motors' rotor inertia reflected through 107:1 and the pulleys is "
+        "> 99.9 % of every joint's inertia (J_eq below), so neither Y's speed nor its lag "
+        "comes from the link's inertia (thesis 5.6)."
     )
 
     # controllers, one compiled run each
@@ -414,7 +430,13 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
                 m.peak_speed,
                 THESIS_NO_LOAD_DEG_S[j],
                 f"deg/s (thesis: no-load speed); demand peak {demand:.1f} °/s; pair at 10 V "
-                f"{100 * m.saturated_fraction:.0f} % of the run",
+                f"{100 * m.saturated_fraction:.0f} % of the run"
+                + (
+                    f", mean speed while at 10 V {m.saturated_speed:.2f} °/s (the peak is a "
+                    "transient)"
+                    if m.saturated_fraction > 0
+                    else ""
+                ),
                 label=f"sine 0.261 rad/s peak speed {j}, {LABELS[name]} [deg/s]",
             )
     for key, m in sine_m.items():
@@ -468,19 +490,24 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
     obs = ObserverController.design(
         mx.alpha, mx.beta, [-mx.alpha / 3] * 2, [-mx.alpha / 3] * 2, ts=1e-3
     )
+    to_rotor = mx.ratio / gm.ratio  # joint rad per rotor rad
     rep.add(
         "g1_X",
         obs.feedback_gain[0],
         0.0611,
-        "V/rad; thesis design (double pole −α/3) on X's model; printed value is "
-        "(α/3)²/β with the bare-rotor α, β (rotor radians)",
+        "V/rad (joint); thesis design (double pole −α/3) on X's model, (α/3)²/β; per "
+        f"rotor radian {obs.feedback_gain[0] * to_rotor:.4f} = η x the printed "
+        "(42.34/3)²/3257.1",
         label="g1 X [V/rad]",
     )
     rep.add(
         "g2_X",
         obs.feedback_gain[1],
         -0.008,
-        "V s/rad; printed ≈ â1/β (sign of the printed α < 0), not (â1 − α)/β",
+        f"V s/rad (joint); (â1 − α)/β = −α/(3β): per rotor radian "
+        f"{obs.feedback_gain[1] * to_rotor:.4f}; the printed −0.008 ≈ â1/β = −0.0087 with "
+        "the printed α < 0. g2 < 0 is positive speed feedback: the design slows the "
+        "open-loop pole −α to −α/3",
         label="g2 X [V s/rad]",
     )
     a2, a1, a0 = 6.9e-4, 1.3382, 57.641
@@ -542,7 +569,7 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
     )
 
     # ------------------------------------------------------------------ figures
-    _plot_open_loop(plt, out, common, alone)
+    _plot_open_loop(plt, out, common, alone, plant.joint_names)
     _plot_steps(plt, out, steps, min(horizon, 6.0))
     for w in OMEGAS:
         _plot_sine(plt, out, sines, w)
@@ -556,15 +583,18 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
 COLORS = {"cascade": "C0", "observer_thesis": "C2", "observer_adjusted": "C3"}
 
 
-def _plot_open_loop(plt: Any, out: Path, common: OpenLoopRun, alone: dict[str, Any]) -> None:
+def _plot_open_loop(
+    plt: Any, out: Path, common: OpenLoopRun, alone: dict[str, OpenLoopRun], names: tuple[str, ...]
+) -> None:
     fig, ax = plt.subplots(figsize=(6, 3.5))
-    names = ("Y", "Z", "X")
     for k, j in enumerate(names):
         ax.plot(common.time, rad2deg(common.speed[:, k]), color=f"C{k}", label=f"{j} common input")
-        ax.axhline(alone[j].model_deg_s, color=f"C{k}", ls=":", lw=1)
+        ax.plot(
+            alone[j].time, rad2deg(alone[j].speed[:, k]), color=f"C{k}", ls=":", label=f"{j} alone"
+        )
     ax.set_xlabel("time [s]")
     ax.set_ylabel("joint speed [deg/s]")
-    ax.set_title("10 V open loop (dotted: axis driven alone)")
+    ax.set_title("10 V open loop: all pairs at once (solid), one axis alone (dotted)")
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(out / "open_loop_10V.png", dpi=120)
