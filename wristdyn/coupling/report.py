@@ -36,6 +36,7 @@ from wristdyn.coupling.servo import (
     INERTIA,
     ClosedLoopRun,
     Experiment,
+    Signal,
     coupling_matrix_from_runs,
     simulate_experiments,
 )
@@ -387,14 +388,15 @@ def analyse_closed_loop(
     controller and link-dynamics variant of ``settings``."""
     st = settings or AnalysisSettings()
     names = rig.joint_names
+    signals: tuple[tuple[Signal, float, float], ...] = (
+        ("step", st.step_amplitude, 0.0),
+        ("sine", st.sine_amplitude, st.sine_omega),
+    )
     exps = [
         Experiment(j, sig, amp, omega, b)
         for b in (0.0, st.slack)
         for j in names
-        for sig, amp, omega in (
-            ("step", st.step_amplitude, 0.0),
-            ("sine", st.sine_amplitude, st.sine_omega),
-        )
+        for sig, amp, omega in signals
     ]
     opts = SimOptions(method="rk4", n_sub=st.n_sub, log=("states",))
     runs: list[ClosedLoopRun] = []
@@ -449,12 +451,17 @@ def pair_table(
     return rows
 
 
-def markdown_pair_table(rows: Sequence[PairRow], percent: bool = False, fmt: str = ".4f") -> str:
-    """A markdown table: pair | one column per label (deg/deg, or % when ``percent``)."""
+def markdown_pair_table(
+    rows: Sequence[PairRow], percent: bool = False, fmt: str = ".4f", unit: str | None = None
+) -> str:
+    """A markdown table: pair | one column per label (deg/deg, or % when ``percent``).
+
+    unit: unit label of the values (default "deg/deg" or "%")
+    """
     if not rows:
         return ""
     labels = list(rows[0].values)
-    unit = "%" if percent else "deg/deg"
+    unit = unit or ("%" if percent else "deg/deg")
     head = "| pair (i → j) | " + " | ".join(f"{lab} [{unit}]" for lab in labels) + " |"
     sep = "|---|" + "---|" * len(labels)
     body = []
@@ -496,22 +503,25 @@ def inertial_verdict(
     inertial: InertialResult,
     closed: ClosedLoopResult | None,
     slack: float,
-    controller: str = "cascade",
 ) -> Verdict:
     """Compare the inertial torques with what holds the joints, and the closed-loop
     inertial contribution (full − decoupled links) with and without slack.
 
-    The claim holds when every closed-loop inertial contribution stays below
-    :data:`NEGLIGIBLE` deg/deg (without closed-loop runs: when the worst velocity-product
-    and reaction torques stay below 1 % of the motor-pair friction at every joint).
+    With closed-loop runs the claim holds when every controller's inertial contribution
+    stays below :data:`NEGLIGIBLE` deg/deg. Without them it is judged on torques: taut
+    tendons hold a joint through its motor pair, so the worst velocity-product and
+    reaction torques must stay below 1 % of the pair's friction at the joint; a joint in
+    its slack band is held only by its bearing, so they must stay below the bearing
+    friction.
     """
     lines = []
     w10 = rpm2rads(THESIS_SPEED_RPM)
-    torque_ok = True
+    torque_taut, torque_slack = True, True
     for b in inertial.budget:
         tv = b.velocity["thesis_10rpm"]
         worst = max(tv, b.reaction)
-        torque_ok &= worst < 0.01 * b.motor_friction
+        torque_taut &= worst < 0.01 * b.motor_friction
+        torque_slack &= worst < b.joint_friction
         lines.append(
             f"joint {b.joint}: worst velocity-product torque at 10 rpm {1e3 * tv:.3g} mN m, "
             f"inertial reaction at the drive-limited accelerations {1e3 * b.reaction:.3g} mN m; "
@@ -528,39 +538,46 @@ def inertial_verdict(
     np.fill_diagonal(fm, 0.0)
     j, i = np.unravel_index(int(np.argmax(fm)), fm.shape)
     names = inertial.joint_names
+    q_worst = rad2deg(1.0) * inertial.maps.argpeak(inertial.maps.free_acceleration, int(j), int(i))
     lines.append(
         f"an unheld (free) joint would follow another's acceleration by up to "
-        f"{fm[j, i]:.3g} deg/deg ({names[i]} → {names[j]}, links alone, worst pose); the "
-        f"motors' reflected inertia dilutes this to "
-        f"{_offdiag_peak(inertial.maps.free_acceleration_drive):.3g} when they are dragged "
-        "along (and that part is the routing's kinematic coupling, not the links')"
+        f"{fm[j, i]:.3g} deg/deg ({names[i]} → {names[j]}, links alone, at q = "
+        f"{np.round(q_worst, 1).tolist()} deg); the motors' reflected inertia dilutes this "
+        f"to {_offdiag_peak(inertial.maps.free_acceleration_drive):.3g} when they are "
+        "dragged along (that part is the routing's kinematic coupling, not the links')"
     )
-    holds_taut, holds_slack = torque_ok, torque_ok
+    holds_taut, holds_slack = torque_taut, torque_slack
     if closed is not None:
+        controllers = sorted({k[0] for k in closed.matrices})
         for b_val, tag in ((0.0, "taut"), (slack, "slack")):
-            worst = 0.0
-            where = ""
-            for sig in ("step", "sine"):
-                d = closed.inertial_contribution(controller, sig, b_val)
-                if not np.all(np.isnan(d)):
+            ok_all = True
+            for ctl in controllers:
+                worst, where = 0.0, ""
+                for sig in ("step", "sine"):
+                    d = closed.inertial_contribution(ctl, sig, b_val)
+                    if np.all(np.isnan(d)):
+                        continue
                     dd = np.where(np.eye(len(names), dtype=bool), 0.0, np.nan_to_num(d))
                     jj, ii = np.unravel_index(int(np.argmax(dd)), dd.shape)
                     if dd[jj, ii] >= worst:
                         worst = float(dd[jj, ii])
                         where = f"{names[ii]} → {names[jj]}, {sig}"
-            ok = worst < NEGLIGIBLE
+                if not where:
+                    continue
+                ok = worst < NEGLIGIBLE
+                ok_all &= ok
+                lines.append(
+                    f"closed loop ({ctl}), {tag} tendons"
+                    + (f" (lost length {1e3 * slack:g} mm)" if tag == "slack" else "")
+                    + f": the links' inertia changes the coupling by at most {worst:.3g} "
+                    f"deg/deg ({100 * worst:.2g} %, {where}) — "
+                    + ("negligible" if ok else "not negligible")
+                    + f" (threshold {NEGLIGIBLE:g} deg/deg)"
+                )
             if tag == "taut":
-                holds_taut = ok
+                holds_taut = ok_all
             else:
-                holds_slack = ok
-            lines.append(
-                f"closed loop ({controller}), {tag} tendons"
-                + (f" (lost length {1e3 * slack:g} mm)" if tag == "slack" else "")
-                + f": the links' inertia changes the coupling by at most {worst:.3g} deg/deg "
-                f"({100 * worst:.2g} %, {where}) — "
-                + ("negligible" if ok else "not negligible")
-                + f" (threshold {NEGLIGIBLE:g} deg/deg)"
-            )
+                holds_slack = ok_all
     return Verdict(bool(holds_taut), bool(holds_slack), tuple(lines))
 
 
