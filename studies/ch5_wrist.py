@@ -279,6 +279,8 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
             f"{rad2deg(rigid[j]):.2f}; 63 % rise {1000 * common.rise_time[j]:.0f} ms",
             label=f"10 V speed {j}, common input [deg/s]",
         )
+        rep.metrics[f"no_load_common_{j}_rigid_deg_s"] = rad2deg(rigid[j])
+        rep.metrics[f"no_load_alone_{j}_rise_s"] = alone[j].rise_time[j]
     r_mat = np.asarray(plant.drive.coupling.R)
     rep.paragraph(
         "**Open loop.** Driven alone, each axis turns at the calibrated speed. Driven all at "
@@ -441,7 +443,14 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
             )
     for key, m in sine_m.items():
         for j in AXES:
-            rep.metrics[f"sine_{key[1]}_saturated_fraction_{j}_{key[0]}"] = m[j].saturated_fraction
+            rep.metrics[f"sine_{key[1]:g}_saturated_fraction_{j}_{key[0]}"] = m[
+                j
+            ].saturated_fraction
+            rep.metrics[f"sine_{key[1]:g}_saturated_speed_{j}_{key[0]}_deg_s"] = m[
+                j
+            ].saturated_speed
+            rep.metrics[f"sine_{key[1]:g}_mean_error_{j}_{key[0]}_deg"] = m[j].mean_error
+            rep.metrics[f"sine_{key[1]:g}_max_error_{j}_{key[0]}_deg"] = m[j].max_error
     rep.paragraph(
         f"**Sinusoids.** At 0.261 rad/s the 90° sinusoid asks for {demand:.1f} °/s at its "
         "zero crossings: below X's and Z's 58.5 °/s, above Y's 16.8 °/s, so Y's pair sits "
