@@ -319,26 +319,34 @@ def analyse_transmission(
             for j in names
         },
     )
-    # stiffness: gravity-loaded slopes and widths, nominal payload 0 and the largest
+    # stiffness: gravity-loaded slopes with taut tendons (payload 0 and the largest), and
+    # the free play a lost length leaves at each stiffness (the pretension stretch T0/k
+    # shrinks as k grows)
     kv = k0 * np.asarray(st.stiffness_factors, dtype=float)
     ser = {}
     for m in (0.0, max(st.payloads)):
         load_m = gravity_load(with_payload(rig.model, names[-1], m, st.payload_position))
         for mv, rs in loaded_pairs:
-            slopes, widths = [], []
+            slopes = []
             for k in kv:
-                laws = lost_length_laws(laws0, st.slack, pretension=t0, stiffness=k)
+                laws = lost_length_laws(laws0, 0.0, pretension=t0, stiffness=k)
                 lp = hysteresis_loop(
                     cm, laws, r_m, mv, st.sweep_amplitude, n=st.sweep_points, load=load_m
                 )
                 slopes.append(lp.slope(rs))
-                widths.append(lp.width(rs))
-            ser[f"{mv}->{rs} slope, payload {m:g} kg"] = np.array(slopes)
-            ser[f"{mv}->{rs} loop width, payload {m:g} kg"] = np.array(widths)
+            ser[f"{mv}->{rs} slope (taut), payload {m:g} kg"] = np.array(slopes)
+    for j in names:
+        ser[f"{j} free play at b = {1e3 * st.slack:g} mm"] = np.array(
+            [
+                free_play(cm, lost_length_laws(laws0, st.slack, pretension=t0, stiffness=k), r_m, j)
+                for k in kv
+            ]
+        )
     sens["stiffness"] = SensitivityCurve("tendon stiffness k [N/m]", kv, ser)
-    # payload: gravity-loaded loop widths and slopes at the nominal stiffness
+    # payload: gravity-loaded loop widths with slack, slopes with taut tendons
     pv = np.asarray(st.payloads, dtype=float)
     ser = {}
+    laws_taut = lost_length_laws(laws0, 0.0)
     for mv, rs in loaded_pairs:
         widths, slopes = [], []
         for m in pv:
@@ -347,9 +355,12 @@ def analyse_transmission(
                 cm, laws_b, r_m, mv, st.sweep_amplitude, n=st.sweep_points, load=load_m
             )
             widths.append(lp.width(rs))
-            slopes.append(lp.slope(rs))
-        ser[f"{mv}->{rs} loop width"] = np.array(widths)
-        ser[f"{mv}->{rs} slope"] = np.array(slopes)
+            lt = hysteresis_loop(
+                cm, laws_taut, r_m, mv, st.sweep_amplitude, n=st.sweep_points, load=load_m
+            )
+            slopes.append(lt.slope(rs))
+        ser[f"{mv}->{rs} loop width (slack)"] = np.array(widths)
+        ser[f"{mv}->{rs} slope (taut)"] = np.array(slopes)
     sens["payload"] = SensitivityCurve("payload [kg]", pv, ser)
     return TransmissionResult(locked, load, servoed, fp, loops, sens, st.slack, t0)
 
