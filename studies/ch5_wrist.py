@@ -465,8 +465,11 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
         "per-joint observer X and Z also carry the coupling of the axes below them (the "
         "idler terms move a distal joint when a proximal one turns, and the observer, "
         "unlike the cascade's motor references, does not compensate it), X more than Z. "
-        "At 1 rad/s (90 °/s) every axis saturates. The thesis's percentages divide the "
-        "mean error by 360°, though the sinusoid sweeps 180°."
+        "At 1 rad/s (90 °/s) every axis saturates, and X is slower than Z: in phase with "
+        "Y and Z, X's motors also pay out the idler terms of both axes below it (as under "
+        "the common input), so even the cascade, which commands those terms, runs out of "
+        "voltage. The thesis's percentages divide the mean error by 360°, though the "
+        "sinusoid sweeps 180°."
     )
 
     # (d) ------------------------------------------------------------------ chapter 5 numbers
