@@ -80,7 +80,11 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
     for part, title in (
         ("inertial", "Inertial coupling"),
         ("transmission", "Transmission coupling (taut tendons)"),
-        ("closed_loop", "Closed-loop coupling in simulation (thesis definition)"),
+        (
+            "closed_loop",
+            "Closed-loop coupling in simulation (thesis definition; net of the self-excited "
+            "motion below, raw values in metrics.json)",
+        ),
     ):
         rep.paragraph(
             f"### {title} [deg/deg]\n\n" + markdown_pair_table(pair_table(names, cols[part]))
@@ -93,6 +97,7 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
         + "\n\nFree play of each joint's own pair, 2 (b − T0/k)/r_j: "
         + ", ".join(f"{j} {DEG * w:.4g} deg" for j, w in trans.free_play.items())
     )
+    rep.paragraph(_baseline_table(closed, st))
     rep.paragraph(_findings(inertial, trans, closed, st, params))
     rep.paragraph(_undone())
     return rep.write(out)
@@ -103,6 +108,26 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
 
 def _num(v: float) -> float | None:
     return float(v) if np.isfinite(v) else None
+
+
+def _baseline_table(closed: ClosedLoopResult, st: AnalysisSettings) -> str:
+    names = closed.joint_names
+    lines = [
+        "### Self-excited motion with every reference at zero (after settling) [deg]",
+        "",
+        "Part of the closed-loop ranges above that no commanded axis causes "
+        "(a slack limit cycle: the thesis's 'downward spiraling' of 3.3).",
+        "",
+        "| controller | tendons | " + " | ".join(f"range q_{j}" for j in names) + " |",
+        "|---|---|" + "---|" * len(names),
+    ]
+    for (ctl, inertia, b), span in sorted(closed.baseline.items()):
+        if inertia != "full":
+            continue
+        tag = "taut" if b == 0 else f"slack {1e3 * b:g} mm"
+        cells = " | ".join(f"{DEG * v:.3g}" for v in span)
+        lines.append(f"| {ctl} | {tag} | {cells} |")
+    return "\n".join(lines)
 
 
 def _definitions(st: AnalysisSettings, trans: TransmissionResult) -> str:
@@ -120,7 +145,8 @@ def _definitions(st: AnalysisSettings, trans: TransmissionResult) -> str:
         "other motor locked; 'servoed' = the other joints' pairs follow φ_j = −κ q_j "
         "(κ = ∞: integral action). Closed loop: range of q_j over range of q_i while axis i "
         f"is commanded (step {DEG * st.step_amplitude:g}°, sine {DEG * st.sine_amplitude:g}° "
-        f"at {st.sine_omega:.3g} rad/s, {st.duration:g} s runs, exact plant, RK4 "
+        f"at {st.sine_omega:.3g} rad/s, {st.duration:g} s after {st.settle:g} s of settling "
+        "with every reference at zero, exact plant, RK4 "
         f"{st.n_sub}×{1 / st.n_sub:g} ms per 1 ms tick) and the others are held at zero; "
         f"'slack' = every tendon lost {1e3 * st.slack:g} mm after its {trans.pretension:g} N "
         "pretension. Controllers: 'cascade' = joint PID → motor speed references through "
@@ -278,6 +304,9 @@ def _metrics(
             f"deg, lost length {1e3 * st.slack:g} mm, pretension {trans.pretension:g} N",
             label=f"free play of {j}'s pair [deg]",
         )
+    rep.metrics["baseline_range_deg"] = {
+        f"{c}|{i}|{b}": (DEG * v).tolist() for (c, i, b), v in closed.baseline.items()
+    }
     rep.metrics["settings"] = {
         k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(st).items()
     }
@@ -475,7 +504,8 @@ def _plot_closed_loop(out: Path, closed: ClosedLoopResult, slack: float) -> None
                             continue
                         tag = "taut" if b == 0 else f"slack {1e3 * b:g} mm"
                         ax.plot(r.time, DEG * r.q[:, j], style, label=f"q_{name} ({tag})")
-            ax.set_title(f"{ctl}: step on {moved}", fontsize=10)
+            ax.axvline(closed.runs[0].experiment.settle, color="0.6", lw=0.8)
+            ax.set_title(f"{ctl}: step on {moved} (grey: command starts)", fontsize=10)
             ax.set_xlabel("t [s]")
             ax.set_ylabel("held joints [deg]")
             ax.grid(alpha=0.3)
@@ -503,7 +533,8 @@ def _plot_closed_loops_hysteresis(out: Path, closed: ClosedLoopResult, slack: fl
                         continue
                     i, j = names.index(mv), names.index(rs)
                     tag = "taut" if b == 0 else f"slack {1e3 * b:g} mm"
-                    ax.plot(DEG * r.q[:, i], DEG * r.q[:, j], style, lw=0.8, label=tag)
+                    w = r.window
+                    ax.plot(DEG * w[:, i], DEG * w[:, j], style, lw=0.8, label=tag)
             ax.set_title(f"{ctl}: sine on {mv}", fontsize=10)
             ax.set_xlabel(f"q_{mv} [deg]")
             ax.set_ylabel(f"q_{rs} [deg]")

@@ -82,9 +82,13 @@ class AnalysisSettings:
     step_amplitude: closed-loop step [rad] (thesis 5.6/5.7 benchmark: 45°)
     sine_amplitude, sine_omega: closed-loop sinusoid A [rad], ω [rad/s]
         (thesis 5.7 ran 0.261 rad/s)
-    duration: closed-loop run length [s] (steps and sines share one compiled run)
+    duration: closed-loop run length after the settling time [s] (steps and sines share
+        one compiled run)
+    settle: closed-loop settling time with every reference at zero, before the command [s]
     controllers: closed-loop controllers (:data:`~wristdyn.coupling.servo.CONTROLLERS`)
     inertia: link-dynamics variants to simulate (:data:`~wristdyn.coupling.servo.INERTIA`)
+    decoupled_controllers: the controllers also run with decoupled links (for the
+        closed-loop inertial share; None: all)
     n_sub: plant substeps per 1 ms tick [1]
     payloads: payload masses for the sensitivity curves [kg]
     payload_position: payload centre in the hand (X joint) frame [m]
@@ -102,8 +106,10 @@ class AnalysisSettings:
     sine_amplitude: float = deg2rad(30.0)
     sine_omega: float = 0.261
     duration: float = 24.1
+    settle: float = 1.0
     controllers: tuple[str, ...] = CONTROLLERS
     inertia: tuple[str, ...] = INERTIA
+    decoupled_controllers: tuple[str, ...] | None = None
     n_sub: int = 5
     payloads: tuple[float, ...] = (0.0, 0.1, 0.2, 0.3, 0.5)
     payload_position: tuple[float, float, float] = (0.0, 0.07, 0.0)
@@ -122,6 +128,8 @@ class AnalysisSettings:
             sine_amplitude=deg2rad(5.0),
             sine_omega=2.0 * np.pi / 3.0,
             duration=3.0,
+            settle=0.5,
+            decoupled_controllers=("cascade_independent",),
             payloads=(0.0, 0.3),
             slack_values=(0.0, 0.25e-3, 0.5e-3, 1.0e-3),
             pretensions=(0.0, 5.0),
@@ -376,12 +384,38 @@ class ClosedLoopResult:
     matrices: {(controller, inertia, signal, slack [m]): C (n, n) [deg/deg]}
     residuals: the same keys, end residuals [deg/deg]
     joint_names: joint order
+    baseline: {(controller, inertia, slack [m]): range of each joint with every reference
+        at zero (self-excited motion, e.g. a slack limit cycle) [rad], shape (n,)}
     """
 
     runs: tuple[ClosedLoopRun, ...]
     matrices: Mapping[tuple[str, str, str, float], FloatArray]
     residuals: Mapping[tuple[str, str, str, float], FloatArray]
     joint_names: tuple[str, ...]
+    baseline: Mapping[tuple[str, str, float], FloatArray] = field(default_factory=dict)
+
+    def net(self, key: tuple[str, str, str, float]) -> FloatArray:
+        """C_net[j, i] = max(0, range_j − range_j,hold)/range_i [deg/deg]: the coupling less
+        the self-excited motion of the same loop with every reference at zero (a lower
+        bound of the motion the command causes). key: (controller, inertia, signal, slack).
+        """
+        ctl, inertia, _sig, b = key
+        base = self.baseline.get((ctl, inertia, b))
+        C = np.array(self.matrices[key], dtype=float)
+        if base is None:
+            return C
+        names = self.joint_names
+        out = C.copy()
+        for r in self.runs:
+            e = r.experiment
+            if (r.controller, r.inertia, e.signal, e.slack) != key:
+                continue
+            i = names.index(e.moved)
+            span_i = r.span(e.moved)
+            for j, name in enumerate(names):
+                if j != i and span_i > 0:
+                    out[j, i] = max(0.0, r.span(name) - float(base[j])) / span_i
+        return out
 
     def inertial_contribution(self, controller: str, signal: str, slack: float) -> FloatArray:
         """|C_full − C_decoupled| [deg/deg] (NaN if a variant was not simulated)."""
@@ -404,25 +438,40 @@ def analyse_closed_loop(
         ("sine", st.sine_amplitude, st.sine_omega),
     )
     exps = [
-        Experiment(j, sig, amp, omega, b)
+        Experiment(j, sig, amp, omega, b, st.settle)
         for b in (0.0, st.slack)
         for j in names
         for sig, amp, omega in signals
     ]
+    exps += [Experiment(names[0], "hold", 0.0, 0.0, b, st.settle) for b in (0.0, st.slack)]
     opts = SimOptions(method="rk4", n_sub=st.n_sub, log=("states",))
     runs: list[ClosedLoopRun] = []
     mats: dict[tuple[str, str, str, float], FloatArray] = {}
     resid: dict[tuple[str, str, str, float], FloatArray] = {}
+    base: dict[tuple[str, str, float], FloatArray] = {}
     for ctl, inertia in itertools.product(st.controllers, st.inertia):
-        rr = simulate_experiments(rig, drive, exps, ctl, st.duration, inertia, options=opts)
+        if (
+            inertia == "decoupled"
+            and st.decoupled_controllers is not None
+            and ctl not in st.decoupled_controllers
+        ):
+            continue
+        rr = simulate_experiments(
+            rig, drive, exps, ctl, st.settle + st.duration, inertia, options=opts
+        )
         runs += rr
+        for r in rr:
+            if r.experiment.signal == "hold":
+                base[(ctl, inertia, float(r.experiment.slack))] = np.array(
+                    [r.span(j) for j in names]
+                )
         for b in (0.0, st.slack):
             for sig in ("step", "sine"):
                 sel = [r for r in rr if r.experiment.slack == b and r.experiment.signal == sig]
                 key = (ctl, inertia, sig, float(b))
                 mats[key] = coupling_matrix_from_runs(sel, names)
                 resid[key] = coupling_matrix_from_runs(sel, names, residual=True)
-    return ClosedLoopResult(tuple(runs), mats, resid, tuple(names))
+    return ClosedLoopResult(tuple(runs), mats, resid, tuple(names), base)
 
 
 # ======================================================================== table & verdict
@@ -634,11 +683,12 @@ def summary_columns(
         out["transmission"] = tr
     if closed is not None:
         cl: dict[str, FloatArray] = {}
-        for (ctl, inertia, sig, b), C in closed.matrices.items():
+        for key in closed.matrices:
+            ctl, inertia, sig, b = key
             if inertia != "full":
                 continue
             tag = "taut" if b == 0 else f"slack {1e3 * b:g} mm"
-            cl[f"{ctl} {sig} {tag}"] = C
+            cl[f"{ctl} {sig} {tag}"] = closed.net(key)
         out["closed_loop"] = cl
     return out
 

@@ -5,8 +5,9 @@ zero, and the coupling of joint j is its motion per degree of joint i's motion [
 
     c_ji = (max_t q_j − min_t q_j) / (max_t q_i − min_t q_i)           (range ratio)
 
-over the run, ×100 for %. The residual ``c_ji,end = |q_j(T) − q_j(0)| / |q_i(T) − q_i(0)|``
-is the part that stays once the motion has ended (steps).
+over the run, ×100 for %. The residual ``c_ji,end = |q_j(T) − q_j(t_0)| / |q_i(T) − q_i(t_0)|``
+is the part that stays once the motion has ended (steps). Both are taken from the command
+on (t_0 = the settling time before it, :attr:`Experiment.settle`).
 
 The loops are the rig's closed loops of :mod:`wristdyn.closed_loop` on the exact plant
 (fixed-step RK4 through :class:`wristdyn.simulation.ClosedLoop`, compiled):
@@ -52,7 +53,7 @@ FloatArray = NDArray[np.float64]
 CONTROLLERS = ("cascade", "cascade_independent", "observer")
 #: link-dynamics variants
 INERTIA = ("full", "decoupled")
-Signal = Literal["step", "sine"]
+Signal = Literal["step", "sine", "hold"]
 
 
 class LinkDynamicsPlant(Plant):
@@ -123,10 +124,14 @@ class Experiment:
     """One closed-loop coupling run.
 
     moved: the commanded joint
-    signal: ``"step"`` (q_ref,i = A from t = 0) or ``"sine"`` (A sin ω t)
+    signal: ``"step"`` (q_ref,i = A from t = settle), ``"sine"`` (A sin ω (t − settle)) or
+        ``"hold"`` (every reference zero: the baseline, e.g. a slack limit cycle)
     amplitude: A [rad]
     omega: ω of the sine [rad/s]
     slack: lost tendon length b on every tendon [m]
+    settle: time with every reference at zero before the command [s] (the plant starts
+        with the tendons at their home stretch; with slack the joints first settle, e.g.
+        fall to a band edge under gravity); the measures use t ≥ settle only
     """
 
     moved: str
@@ -134,19 +139,23 @@ class Experiment:
     amplitude: float
     omega: float = 0.0
     slack: float = 0.0
+    settle: float = 0.0
 
     def reference(self, joint_names: Sequence[str], n_ticks: int, ts: float) -> FloatArray:
         """q_ref[k] [rad], shape (K, n): zero for every joint but ``moved``."""
-        t = np.arange(n_ticks) * ts
+        t = np.arange(n_ticks) * ts - self.settle
+        on = t >= 0
         ref = np.zeros((n_ticks, len(joint_names)))
         j = list(joint_names).index(self.moved)
         if self.signal == "step":
-            ref[:, j] = self.amplitude
+            ref[on, j] = self.amplitude
         elif self.signal == "sine":
-            ref[:, j] = self.amplitude * np.sin(self.omega * t)
+            ref[on, j] = self.amplitude * np.sin(self.omega * t[on])
+        elif self.signal == "hold":
+            pass
         else:
             raise ParameterError(
-                f"Experiment: signal must be 'step' or 'sine', got {self.signal!r}"
+                f"Experiment: signal must be 'step', 'sine' or 'hold', got {self.signal!r}"
             )
         return ref
 
@@ -171,19 +180,27 @@ class ClosedLoopRun:
     q: FloatArray
     reference: FloatArray
 
+    @property
+    def window(self) -> FloatArray:
+        """Joint angles from the command on (t ≥ settle) [rad], shape (K', n)."""
+        return self.q[self.time >= self.experiment.settle - 1e-12]
+
+    def span(self, joint: str) -> float:
+        """max − min of ``joint`` over the window [rad]."""
+        return float(np.ptp(self.window[:, self.joint_names.index(joint)]))
+
     def coupling(self, joint: str) -> float:
         """Range ratio c_ji [deg/deg] of ``joint`` to the moved joint (module docstring)."""
-        j = self.joint_names.index(joint)
-        i = self.joint_names.index(self.experiment.moved)
-        span_i = float(np.ptp(self.q[:, i]))
-        return float(np.ptp(self.q[:, j])) / span_i if span_i > 0 else float("nan")
+        span_i = self.span(self.experiment.moved)
+        return self.span(joint) / span_i if span_i > 0 else float("nan")
 
     def residual(self, joint: str) -> float:
         """End residual c_ji,end [deg/deg] (module docstring)."""
+        w = self.window
         j = self.joint_names.index(joint)
         i = self.joint_names.index(self.experiment.moved)
-        di = float(self.q[-1, i] - self.q[0, i])
-        return abs(float(self.q[-1, j] - self.q[0, j])) / abs(di) if di != 0 else float("nan")
+        di = float(w[-1, i] - w[0, i])
+        return abs(float(w[-1, j] - w[0, j])) / abs(di) if di != 0 else float("nan")
 
     def matrix_column(self) -> FloatArray:
         """c_ji for every j (1 at the moved joint) [deg/deg], shape (n,)."""
@@ -248,6 +265,8 @@ def coupling_matrix_from_runs(
     n = len(joint_names)
     C = np.full((n, n), np.nan)
     for r in runs:
+        if r.experiment.signal == "hold":
+            continue
         i = list(joint_names).index(r.experiment.moved)
         for j, name in enumerate(joint_names):
             C[j, i] = r.residual(name) if residual else r.coupling(name)
