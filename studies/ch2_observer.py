@@ -269,6 +269,9 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
     tr_bad = bad.simulate(np.zeros(2), np.full((k_bad, 1), deg2rad(STEP_DEG)))
     q_bad = rad2deg(tr_bad["theta"])
     leave = np.flatnonzero(np.abs(q_bad) > 4 * STEP_DEG)
+    peaks = np.flatnonzero((q_bad[1:-1] > q_bad[:-2]) & (q_bad[1:-1] >= q_bad[2:]))
+    peaks = peaks[q_bad[peaks + 1] > 0.5 * STEP_DEG] + 1
+    first_peak = float(q_bad[peaks[0]]) if peaks.size else math.nan
     print(f"[ch2_observer] printed-alpha design run: {time.perf_counter() - t0:.1f} s")
 
     # ---- pole locations (continuous)
@@ -350,6 +353,15 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
         "s; simulated: observer/feedback designed at α = −1.2 (poles +0.4) on the physical "
         "plant runs away past 180°",
         label="printed design: time to abs(θ) > 180° [s]",
+    )
+    rep.add(
+        "printed_design_first_peak",
+        first_peak,
+        "significant overshoot (fig. 2.5.1)",
+        "deg; first peak of the printed design's 45° step (continuous closed-loop poles "
+        + ", ".join(f"{e:.2f}" for e in eig_formula_printed_alpha if e.imag >= 0)
+        + ")",
+        label="printed design: first peak [deg]",
     )
     thesis_overshoot = {"no_ff": "significant (fig. 2.5.1)", "ff": "much improved (fig. 2.5.5)"}
     for label, key in (
@@ -460,6 +472,23 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
         "The magnitude 1.2 matches the effective back-emf 100e-3 V s/rad, not the K2 = 60e-3 "
         "substituted in eq. 28 (0.721). With the physical α = +1.202 all four closed-loop poles "
         "sit at −0.401 1/s."
+    )
+    rep.paragraph(
+        "**Observer coordinates.** Eq. 18-21 run the observer on e = θ − θ_D. A reference step "
+        "changes e at once while the estimate ê does not, unless it is shifted with the "
+        "reference; the runs here use the observer in output coordinates (θ̂, the reference "
+        "through N_r = g1), which is the error-coordinate observer with ê shifted at the step. "
+        "Taken literally (ObserverController with error_coordinates=True, which does not shift "
+        "ê), the 45° step is a −45° estimation error, and because k1 = −α/3 < 0 the disc first "
+        f"runs {abs(wrong_way):.0f}° the wrong way (rows 'eq. 20-21 literal')."
+    )
+    rep.paragraph(
+        "**Overshoot.** Thesis fig. 2.5.1 shows a significant overshoot that the thesis blames "
+        "on friction. In the designed loop Coulomb friction can only stop the disc short of "
+        "the target (overshoot 0 with and without feedforward, above); a loop built from the "
+        f"printed α = −1.2 overshoots (first peak {first_peak:.0f}°) and then diverges. The "
+        "feedforward's benefit is the steady-state error, which drops by an order of magnitude "
+        "at every friction level of the sweep."
     )
     rep.paragraph(
         "**Friction feedforward.** The CLM sign law cancels the Coulomb torque while the "

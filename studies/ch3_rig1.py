@@ -59,6 +59,7 @@ from wristdyn.control.observer import FrictionFeedforward, motor_plant, zoh
 from wristdyn.control.reference_values import reference_rows
 from wristdyn.control.tuning import SampledLoop, routh_array, ziegler_nichols
 from wristdyn.exceptions import ConvergenceError
+from wristdyn.friction._rig1 import RIG1_KINETIC
 from wristdyn.params import NamedVector
 from wristdyn.plant import Plant
 from wristdyn.rigs import get_rig
@@ -388,7 +389,7 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
     rep.add(
         "position_kcr",
         zn.kcr,
-        THESIS_KP / 0.6,
+        f"{THESIS_KP / 0.6:.4g} (implied: Kp/0.6)",
         "(rad/s)/rad; linearised sampled cascade (module docstring). Thesis: Kp .02 = 0.6 Kcr "
         "in unstated units",
         label="position loop Kcr",
@@ -396,7 +397,7 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
     rep.add(
         "position_pcr",
         zn.pcr,
-        THESIS_TI / 0.5,
+        f"{THESIS_TI / 0.5:.4g} (implied)",
         "s; thesis value implied by its Ti = .032 = Pcr/2 and Td = .008 = Pcr/8",
         label="position loop Pcr [s]",
     )
@@ -425,8 +426,8 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
         "ff_torque",
         tau_c,
         None,
-        "N m; joint kinetic 0.0023 + Σ η N T_c of the gearmotors: the gearmotors' own friction "
-        "is ~300x the shaft's",
+        f"N m; joint kinetic 0.0023 + Σ η N T_c of the gearmotors: the gearmotors' own friction "
+        f"is {(tau_c - RIG1_KINETIC) / RIG1_KINETIC:.0f}x the shaft's",
         label="Coulomb torque at the joint (feedforward)",
     )
     names = {"pid": "PID (ZN cascade)", "observer": "observer", "observer_ff": "observer + ff"}
@@ -479,6 +480,23 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
     rep.metrics["slack_sweep"] = {
         name: [{k: v for k, v in m.items()} for m in sweep[case]] for case, name in cases.items()
     }
+    s_max = 1e3 * slacks[-1]
+    help_tsas = sweep[(False, False)][-1]["p2p"] / sweep[(True, False)][-1]["p2p"]
+    help_anchor = sweep[(False, True)][-1]["p2p"] / sweep[(False, False)][-1]["p2p"]
+    rep.add(
+        "tsas_reduction",
+        help_tsas,
+        "slack 'pulled out' (3.7)",
+        f"1; limit-cycle p2p without / with the TSAS, anchored, at {s_max:g} mm",
+        label=f"TSAS: p2p reduction factor at {s_max:g} mm",
+    )
+    rep.add(
+        "anchoring_reduction",
+        help_anchor,
+        "'considerable' slack reduction (3.7)",
+        f"1; limit-cycle p2p conventional / end-anchored, no TSAS, at {s_max:g} mm",
+        label=f"end-anchoring: p2p reduction factor at {s_max:g} mm",
+    )
     rep.add(
         "conventional_length_ratio",
         ratio,
