@@ -18,7 +18,7 @@ The row decimation of the fit is varied (1, 5, 20 rows per ms-sample): the filte
 regression rows are correlated over about one filter period, which OLS ignores.
 
 Run alone: ``python studies/uncertainty_calibration.py --out results``.
-Short mode: 64 rig-1 runs per decimation, 24 wrist runs at the default decimation, run
+Short mode: 48 rig-1 runs per decimation, 24 wrist runs at the default decimation, run
 serially; full mode: the specs' sample counts on a local Dask cluster of all cores.
 """
 
@@ -43,16 +43,32 @@ DECIMATIONS = (1, 5, 20)
 DEFAULT_DECIMATION = 5
 
 
-def variant(raw: dict[str, Any], *, decimate: int, samples: int, noisy: bool) -> Any:
-    """The spec with another decimation / sample count, with or without noise."""
+def variant(
+    raw: dict[str, Any], *, decimate: int | None, samples: int, noisy: bool, method: str
+) -> Any:
+    """The spec with another identifier / decimation / sample count, with or without
+    noise (decimate None: the identifier's default)."""
     r = copy.deepcopy(raw)
-    r["scenario"]["identify"]["decimate"] = decimate
+    if method == "joint_idim":
+        r["scenario"]["identify"]["decimate"] = decimate
+    else:
+        r["scenario"]["identify"] = {"method": method, "position_cutoff": 15.0}
+        if decimate is not None:
+            r["scenario"]["identify"]["decimation"] = decimate
     r["sweep"]["samples"] = samples
     if not noisy:
         r["scenario"].pop("noise", None)
         r["sweep"]["name"] += "_noise_free"
-    r["sweep"]["name"] += f"_d{decimate}"
+    r["sweep"]["name"] += f"_{method}_d{decimate or 'default'}"
     return spec_from_dict(r)
+
+
+def _has_idim_ls() -> bool:
+    try:
+        import wristdyn.identification.idim  # noqa: F401
+    except ImportError:
+        return False
+    return True
 
 
 def calibration(est: Any, sigma: Any, ref: float) -> dict[str, float]:
@@ -83,6 +99,7 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
     rep = Report("Reported vs observed uncertainty of friction identified by IDIM-LS")
     results: dict[str, dict[int, dict[str, dict[str, float]]]] = {}
     normalised: dict[str, Any] = {}
+    other: dict[str, dict[str, dict[str, float]]] = {}
     ctx: Any = nullcontext(None)
     if not short:
         from distributed import Client
@@ -96,15 +113,24 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
             samples = raw["sweep"]["samples"]
             decs: tuple[int, ...] = DECIMATIONS
             if short:
-                samples = 64 if key == "rig1" else 24
+                samples = 48 if key == "rig1" else 24
                 decs = DECIMATIONS if key == "rig1" else (DEFAULT_DECIMATION,)
                 if key == "wrist":
                     raw["scenario"]["options"] = {"flags": ["-O1"]}
             results[key] = {}
-            for d in decs:
+            jobs: list[tuple[str, int | None]] = [("joint_idim", d) for d in decs]
+            if key == "rig1" and _has_idim_ls():
+                jobs += [("idim_ls", None), ("idim_ls", 1)]
+            for method, d in jobs:
                 runs = {}
                 for noisy in (False, True):
-                    spec = variant(raw, decimate=d, samples=samples if noisy else 1, noisy=noisy)
+                    spec = variant(
+                        raw,
+                        decimate=d,
+                        samples=samples if noisy else 1,
+                        noisy=noisy,
+                        method=method,
+                    )
                     run_sweep(spec, out / spec.name, client=client, serial=short, progress=None)
                     runs[noisy] = {
                         k: np.asarray(v)
@@ -119,11 +145,18 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
                         noisy_t[col][ok], noisy_t[f"sigma.{name}"][ok], float(truth_t[col][0])
                     )
                     stats[name]["nominal"] = float(noisy_t[f"nominal.{name}"][0])
-                    if d == DEFAULT_DECIMATION and name.endswith(".coulomb"):
+                    if (
+                        method == "joint_idim"
+                        and d == DEFAULT_DECIMATION
+                        and name.endswith(".coulomb")
+                    ):
                         normalised[f"{key} {name}"] = (
                             noisy_t[col][ok] - np.mean(noisy_t[col][ok])
                         ) / noisy_t[f"sigma.{name}"][ok]
-                results[key][d] = stats
+                if method == "joint_idim":
+                    results[key][d] = stats
+                else:
+                    other[f"{key}_{method}_d{d or 'default'}"] = stats
     for key, by_d in results.items():
         for name, s in by_d[DEFAULT_DECIMATION].items():
             unit = "N m" if name.endswith("coulomb") else "N m s/rad"
@@ -154,6 +187,21 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
                         s["ratio"],
                         note=f"std(est)/mean(σ) at decimation {d}",
                     )
+    for label, stats in other.items():
+        s = stats["shaft.coulomb"]
+        rep.add(
+            f"{label}_shaft_coulomb_ratio",
+            s["ratio"],
+            note=f"wristdyn.identification IDIM-LS (parallel filter + decimation), "
+            f"{s['n']} fits; coverage ±1σ {s['coverage_1sigma']:.2f}, ±2σ "
+            f"{s['coverage_2sigma']:.2f}; mean {s['mean']:.4g} N m",
+        )
+    if not other:
+        rep.paragraph(
+            "wristdyn.identification.idim is not in this checkout: the comparison with its "
+            "IDIM-LS (identifier 'idim_ls') was skipped."
+        )
+    rep.metrics["calibration_idim_ls"] = other
     rep.metrics["calibration"] = {k: {str(d): v for d, v in r.items()} for k, r in results.items()}
     r1 = results["rig1"]
     ratios = {d: r1[d]["shaft.coulomb"]["ratio"] for d in sorted(r1)}

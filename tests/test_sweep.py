@@ -295,3 +295,27 @@ def test_identify_scenario_records_estimates_and_sigma(tmp_path: Path) -> None:
     # value (nominal) and the value with the paying-out motor back-driven (gear loss 1/η)
     assert nom[0] < est[0] < 2.0 * nom[0]
     assert est[0] != est[1]  # different noise, different estimate
+
+
+def test_idim_ls_adapter_agrees_with_joint_idim(tmp_path: Path) -> None:
+    """The adapter to wristdyn.identification's IDIM-LS and the built-in joint IDIM fit the
+    same traces: their Coulomb estimates agree within 3 reported σ."""
+    pytest.importorskip("wristdyn.identification.idim")
+    raw = copy.deepcopy(BASE)
+    raw["scenario"].update(
+        kind="identify",
+        duration=2.0,
+        reference={"kind": "sine", "unit": "deg", "amplitude": {"shaft": 30.0}, "omega": 4.0},
+    )
+    raw["parameter"] = []
+    raw["sweep"].update(samples=2, chunk_size=2)
+    raw["metrics"]["record"] = ["estimate", "sigma"]
+    got = {}
+    for method in ("joint_idim", "idim_ls"):
+        raw["scenario"]["identify"] = {"method": method}
+        run_sweep(spec_from_dict(raw), tmp_path / method, serial=True, progress=None)
+        got[method] = read_results(tmp_path / method).to_pydict()
+    a, b = got["joint_idim"], got["idim_ls"]
+    for k in range(2):
+        tol = 3.0 * max(a["sigma.shaft.coulomb"][k], b["sigma.shaft.coulomb"][k])
+        assert abs(a["est.shaft.coulomb"][k] - b["est.shaft.coulomb"][k]) < tol

@@ -6,8 +6,9 @@ are looked up by the spec's ``[scenario.identify] method`` in :data:`IDENTIFIERS
 :func:`register_identifier` adds one (the IDIM-LS and output-error fits of
 :mod:`wristdyn.identification` plug in here through a small adapter).
 
-Built in, until :mod:`wristdyn.identification` provides its IDIM-LS:
-``joint_idim`` (:class:`JointIdimLS`), the inverse-dynamics least-squares fit of each
+``idim_ls`` (:class:`DriveIdimLS`) hands each joint to the IDIM-LS of
+:mod:`wristdyn.identification.idim` (when that module is present). Built in, and the
+default: ``joint_idim`` (:class:`JointIdimLS`), the inverse-dynamics least-squares fit of each
 joint's effective friction on the thesis's 2-state joint model (thesis 2.3, 3.8, 5.7;
 α, β and J_eq from :func:`wristdyn.closed_loop.joint_motor_model`)::
 
@@ -232,8 +233,106 @@ class JointIdimLS(Identifier):
         )
 
 
+class DriveIdimLS(JointIdimLS):
+    """Adapter to :func:`wristdyn.identification.idim.fit_idim` (Gautier's IDIM-LS with
+    parallel filtering and decimation): each joint as a 1-DOF drive of inertia J_eq driven
+    by the pair's stall torque u_τ = J_eq β u_j [N m], the back-emf damping folded into the
+    viscous term and taken out after the fit::
+
+        J_eq q̈ = u_τ − (α J_eq + F_v) q̇ − F_c sgn(q̇)
+
+    Options: ``joints``, ``position_cutoff`` [Hz] (default 15 Hz, as ``joint_idim``:
+    fit_idim's own default, 10x the motion bandwidth estimated from the data, lands near
+    the Nyquist frequency on noisy pot data) and ``decimation`` (fit_idim's default).
+    Needs :mod:`wristdyn.identification.idim`; a spec naming ``idim_ls`` without it gets
+    a :class:`SpecError`.
+    """
+
+    name = "idim_ls"
+
+    def __init__(
+        self,
+        plant: Plant,
+        joints: tuple[str, ...],
+        position_cutoff: float = 15.0,
+        decimation: int | None = None,
+    ) -> None:
+        super().__init__(plant, joints)
+        self.position_cutoff = position_cutoff
+        self.decimation = decimation
+
+    @classmethod
+    def from_options(cls, options: Mapping[str, Any], plant: Plant, where: str) -> DriveIdimLS:
+        try:
+            import wristdyn.identification.idim  # noqa: F401
+        except ImportError as exc:
+            raise SpecError(
+                f"{where}.method: 'idim_ls' needs wristdyn.identification.idim ({exc}); "
+                "use 'joint_idim'"
+            ) from None
+        allowed = {"joints", "position_cutoff", "decimation"}
+        unknown = sorted(set(options) - allowed)
+        if unknown:
+            raise SpecError(f"{where}: unknown keys {unknown} for 'idim_ls'; allowed: {allowed}")
+        base = JointIdimLS.from_options(
+            {k: v for k, v in options.items() if k == "joints"}, plant, where
+        )
+        cutoff = 15.0
+        if "position_cutoff" in options:
+            cutoff = quantity(options["position_cutoff"], "Hz", f"{where}.position_cutoff")
+        dec = options.get("decimation")
+        if dec is not None and (isinstance(dec, bool) or not isinstance(dec, int) or dec < 1):
+            raise SpecError(f"{where}.decimation: expected an integer >= 1, got {dec!r}")
+        return cls(plant, base.joints, cutoff, dec)
+
+    def identify(self, trace: Trace, plant: Plant, p: NamedVector) -> Estimate:
+        from wristdyn.friction import CoulombViscous
+        from wristdyn.identification.idim import fit_idim
+        from wristdyn.identification.models import DriveModel
+        from wristdyn.trace import Trace as TraceCls
+
+        est, sig, rms = [], [], []
+        for j in self.joints:
+            mdl = self._model[j]
+            u = np.mean([s * np.asarray(trace[f"u.{t}"]) for t, s, _ in self._own[j]], axis=0)
+            drive_trace = TraceCls(
+                trace.time,
+                {"position": trace[f"pot.{j}_meas"], "input": mdl.inertia * mdl.beta * u},
+                {"position": "rad", "input": "N m"},
+                f"{trace.source} (joint {j} as a drive)",
+            )
+            model = DriveModel(
+                friction=CoulombViscous(viscous=0.0, coulomb=0.0, offset=0.0),
+                inertia=mdl.inertia,
+                smooth=False,
+            )
+            res = fit_idim(
+                drive_trace,
+                model,
+                free=["viscous", "coulomb"],
+                fixed={"inertia": mdl.inertia, "offset": 0.0},
+                position_cutoff=self.position_cutoff,
+                decimation=self.decimation,
+            )
+            est += [res["coulomb"], res["viscous"] - mdl.alpha * mdl.inertia]
+            sig += [res.sigma_of("coulomb"), res.sigma_of("viscous")]
+            rms.append(float(np.sqrt(res.residual_variance)))
+        names, units = zip(*self.parameters(), strict=True)
+        return Estimate(
+            names=tuple(names),
+            units=tuple(units),
+            estimate=np.array(est),
+            sigma=np.array(sig),
+            nominal=self.nominal(plant, p),
+            fit_rms=np.array(rms),
+        )
+
+
 #: identifier name (spec ``[scenario.identify] method``) -> class
-IDENTIFIERS: dict[str, type[Identifier]] = {JointIdimLS.name: JointIdimLS}
+IDENTIFIERS: dict[str, type[Identifier]] = {
+    JointIdimLS.name: JointIdimLS,
+    DriveIdimLS.name: DriveIdimLS,
+}
 
 
 def register_identifier(cls: type[Identifier]) -> type[Identifier]:
@@ -256,6 +355,7 @@ def identifier_from(table: Mapping[str, Any], plant: Plant, where: str) -> Ident
 
 __all__ = [
     "IDENTIFIERS",
+    "DriveIdimLS",
     "Estimate",
     "Identifier",
     "JointIdimLS",

@@ -269,8 +269,8 @@ def warm_libraries(scenarios: list[Any]) -> None:
 
 
 def local_cluster(workers: int | None = None) -> Any:
-    """A Dask LocalCluster of ``workers`` single-threaded processes (default: all cores),
-    without dashboard."""
+    """A Dask LocalCluster of ``workers`` single-threaded processes (default: all cores);
+    its HTTP/dashboard server takes a free port (several clusters may run at once)."""
     from distributed import LocalCluster
 
     n = workers or os.cpu_count() or 1
@@ -278,7 +278,7 @@ def local_cluster(workers: int | None = None) -> Any:
         n_workers=n,
         threads_per_worker=1,
         processes=True,
-        dashboard_address=None,
+        dashboard_address=":0",
         silence_logs=logging.ERROR,
     )
 
