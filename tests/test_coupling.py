@@ -306,3 +306,56 @@ def test_fast_cable_equilibrium_matches_the_tendon_package_solver() -> None:
             a = cable_equilibrium(drive.coupling, laws, drive.r_m, th, fixed, tau, q0)
             b = locked_motor_equilibrium(drive.coupling, laws, drive.r_m, th, fixed, tau, q0)
             assert np.allclose(a, b, rtol=0, atol=1e-10)
+
+
+def test_link_dynamics_variants_match_pinocchio(wrist: RigModel) -> None:
+    """The closed-loop plant's link variants against Pinocchio at seeded random states:
+    'full' without gravity = aba on a zero-gravity model; 'decoupled' = (τ − g)/diag(M)
+    from crba and computeGeneralizedGravity (abs 1e-9 rad/s²)."""
+    from wristdyn.coupling.servo import LinkDynamicsPlant
+
+    drive = SphericalWrist3Dof().drive_train()
+    full = LinkDynamicsPlant(wrist, drive, gravity=False)
+    dec = LinkDynamicsPlant(wrist, drive, inertia="decoupled")
+    m0 = wrist.model.copy()
+    m0.gravity.linear = np.zeros(3)
+    d0, d = m0.createData(), wrist.model.createData()
+    rng = np.random.default_rng(17)
+    for _ in range(4):
+        q, v, tau = rng.uniform(-1, 1, 3), rng.uniform(-2, 2, 3), rng.uniform(-0.05, 0.05, 3)
+        a = np.array(full._casadi_fd(ca.DM(q), ca.DM(v), ca.DM(tau))).ravel()
+        assert np.allclose(a, pin.aba(m0, d0, q, v, tau), atol=1e-9)
+        b = np.array(dec._casadi_fd(ca.DM(q), ca.DM(v), ca.DM(tau))).ravel()
+        M = mass_matrix(wrist.model, d, q)
+        g = pin.computeGeneralizedGravity(wrist.model, d, q)
+        assert np.allclose(b, (tau - g) / np.diag(M), atol=1e-9)
+
+
+def test_closed_loop_measures_on_a_known_motion() -> None:
+    """The range ratio and the end residual on a synthetic run with q_j = c q_i + an
+    offset, after a settling transient that must be ignored (rel 1e-12), and the
+    independent-joint view of the drive keeps only each tendon's own pulley."""
+    from wristdyn.coupling.servo import ClosedLoopRun, Experiment, independent_drive
+
+    e = Experiment("Y", "sine", 0.3, omega=2.0, settle=0.5)
+    t = np.arange(3000) * 1e-3
+    ref = e.reference(JOINTS, t.size, 1e-3)
+    assert np.all(ref[t < 0.5] == 0) and np.all(ref[:, 1:] == 0)
+    q = np.zeros((t.size, 3))
+    q[:, 0] = ref[:, 0]
+    q[:, 1] = -0.25 * ref[:, 0]
+    q[:, 2] = 0.1 * ref[:, 0] + 0.02  # a constant offset does not count
+    q[t < 0.5, 2] = 5.0  # a settling transient outside the window
+    run = ClosedLoopRun(e, "test", "full", JOINTS, t, q, ref)
+    assert run.coupling("Z") == pytest.approx(0.25, rel=1e-12)
+    assert run.coupling("X") == pytest.approx(0.1, rel=1e-12)
+    w = q[t >= 0.5]
+    assert run.residual("X") == pytest.approx(
+        abs(w[-1, 2] - w[0, 2]) / abs(w[-1, 0] - w[0, 0]), rel=1e-12
+    )
+    drive = SphericalWrist3Dof().drive_train()
+    ind = independent_drive(drive).coupling
+    for t_idx, joint in enumerate(ind.drives or ()):
+        j = ind.joint_index(joint)
+        assert ind.R[t_idx, j] == drive.coupling.R[t_idx, j]
+        assert np.count_nonzero(ind.R[t_idx]) == 1
