@@ -10,13 +10,11 @@ thesis's claim (5.5) that inertial coupling "is not a factor" below 10 rpm, with
 
 from __future__ import annotations
 
-import dataclasses
 import itertools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-import pinocchio as pin
 from numpy.typing import NDArray
 
 from wristdyn.coupling.inertial import (
@@ -56,7 +54,7 @@ from wristdyn.drivetrain import DriveTrain
 from wristdyn.exceptions import ParameterError
 from wristdyn.model import RigModel
 from wristdyn.simulation import SimOptions
-from wristdyn.tendon.analysis import joint_stiffness, local_stiffness
+from wristdyn.tendon.analysis import joint_stiffness
 from wristdyn.tendon.tendon import TendonParams
 from wristdyn.units import deg2rad, rad2deg, rads2rpm, rpm2rads
 
@@ -710,26 +708,3 @@ def loop_width_matrix(t: TransmissionResult, names: Sequence[str]) -> FloatArray
             if j != i:
                 W[j, i] = lp.width(rs)
     return W
-
-
-def local_joint_stiffness(drive: DriveTrain, q: FloatArray | None = None) -> FloatArray:
-    """Locked-motor joint stiffness K_q at the home state (or q [rad]) [N m/rad]."""
-    cm = drive.coupling
-    qa = np.zeros(cm.n_joints) if q is None else np.asarray(q, float)
-    k = local_stiffness(cm, drive.tendons, qa, np.zeros(cm.n_tendons), drive.r_m)
-    return joint_stiffness(cm, k)
-
-
-def replace_tendons(drive: DriveTrain, **changes: float) -> DriveTrain:
-    """The drive train with every TendonParams field in ``changes`` replaced
-    (e.g. ``s=0.5e-3`` [m]): convenience for one-off analyses."""
-    tendons = tuple(
-        dataclasses.replace(t, **changes) if isinstance(t, TendonParams) else t
-        for t in drive.tendons
-    )
-    return dataclasses.replace(drive, tendons=tendons)
-
-
-def gravity_torques(model: pin.Model, q: FloatArray) -> FloatArray:
-    """g(q) [N m] (convenience for reports)."""
-    return np.asarray(pin.computeGeneralizedGravity(model, model.createData(), q), float)
