@@ -182,8 +182,10 @@ def step_metrics(t: FloatArray, q: FloatArray, target: float, band: float = BAND
 @dataclass(frozen=True)
 class SineMetrics:
     """Tracking of one axis: mean and max |q_ref − q| [deg], time of the max [s], peak
-    joint speed [deg/s], fraction of the run with the pair voltage at its limit [1] and
-    the mean |speed| over those samples [deg/s] (nan: never at the limit)."""
+    joint speed [deg/s], fraction of the run with the pair voltage at its limit [1], the
+    mean |speed| over those samples [deg/s] (nan: never at the limit), the tendon the pair
+    has paid out by the end [mm] and the largest backlash it opened [deg at the joint]
+    (see :func:`pair_payout`)."""
 
     mean_error: float
     max_error: float
@@ -191,10 +193,33 @@ class SineMetrics:
     peak_speed: float
     saturated_fraction: float
     saturated_speed: float
+    payout_end: float
+    backlash_max: float
 
 
-def sine_metrics(tr: Trace, joint: str, u_limit: float) -> SineMetrics:
+def pair_payout(plant: Plant, tr: Trace, joint: str) -> tuple[FloatArray, FloatArray]:
+    """Common mode of a joint's antagonistic pair: the tendon both motors have paid out,
+    p = r_m (θ_m+ + θ_m−) [m] (the pair's total stretch is e+ + e− = −p − 2 e0, whatever
+    the joints do), and the backlash it opens once the pretension stretch is used up,
+    b = max(0, p + 2 e0)/|R_jj| [rad at the joint] (both tendons slack inside ±b/2)."""
+    d = plant.drive
+    j = plant.joint_names.index(joint)
+    tp, tm = plant.tendon_names.index(f"{joint}+"), plant.tendon_names.index(f"{joint}-")
+    payout = d.r_m[tp] * tr[f"theta_m.{joint}+"] + d.r_m[tm] * tr[f"theta_m.{joint}-"]
+    e0 = sum(float(getattr(d.tendons[t], "e0", 0.0)) for t in (tp, tm))
+    backlash = np.maximum(0.0, payout + e0) / abs(float(d.coupling.R[tp, j]))
+    return payout, backlash
+
+
+def _pretension_stretch(plant: Plant, joint: str) -> float:
+    """The home stretch −e0 of the joint's ``+`` tendon [m] (the pretension's)."""
+    t = plant.tendon_names.index(f"{joint}+")
+    return -float(getattr(plant.drive.tendons[t], "e0", 0.0))
+
+
+def sine_metrics(plant: Plant, tr: Trace, joint: str, u_limit: float) -> SineMetrics:
     """:class:`SineMetrics` of ``joint`` in a closed-loop trace; u_limit [V]."""
+    payout, backlash = pair_payout(plant, tr, joint)
     e = np.abs(rad2deg(tr[f"q_ref.{joint}"] - tr[f"q.{joint}"]))
     k = int(np.argmax(e))
     sat = np.abs(tr[f"u.{joint}+"]) >= u_limit * (1 - 1e-6)
@@ -206,6 +231,8 @@ def sine_metrics(tr: Trace, joint: str, u_limit: float) -> SineMetrics:
         float(np.max(speed)),
         float(np.mean(sat)),
         float(np.mean(speed[sat])) if sat.any() else math.nan,
+        float(1000.0 * payout[-1]),
+        float(rad2deg(np.max(backlash))),
     )
 
 
@@ -376,7 +403,7 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
             ref = sine_reference(plant, dict.fromkeys(AXES, SINE_AMPLITUDE), w, horizon)
             tr = loop.simulate(x0, ref)
             sines[(name, w)] = tr
-            sine_m[(name, w)] = {j: sine_metrics(tr, j, u_lim) for j in AXES}
+            sine_m[(name, w)] = {j: sine_metrics(plant, tr, j, u_lim) for j in AXES}
             s = ", ".join(
                 f"{j} {sine_m[(name, w)][j].mean_error:.2f}/{sine_m[(name, w)][j].max_error:.2f}°"
                 for j in AXES
@@ -384,6 +411,16 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
             _progress(
                 f"sine 90° at {w} rad/s {name}: mean/max |e| {s} ({time.perf_counter() - t0:.1f} s)"
             )
+    # the coupling check: X and Z alone under the adjusted observer
+    alone_sine: dict[str, SineMetrics] = {}
+    for j in ("X", "Z"):
+        ref = sine_reference(plant, {j: SINE_AMPLITUDE}, 0.261, horizon)
+        tr = loops["observer_adjusted"].simulate(x0, ref)
+        alone_sine[j] = sine_metrics(plant, tr, j, u_lim)
+        _progress(
+            f"sine 90° at 0.261 rad/s, {j} alone, observer_adjusted: mean/max |e| "
+            f"{alone_sine[j].mean_error:.2f}/{alone_sine[j].max_error:.2f}°"
+        )
     demand = rad2deg(SINE_AMPLITUDE * 0.261)
     for name in ("cascade", "observer_adjusted", "observer_thesis"):
         m = sine_m[(name, 0.261)]
@@ -441,6 +478,25 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
                 ),
                 label=f"sine 0.261 rad/s peak speed {j}, {LABELS[name]} [deg/s]",
             )
+    for j in ("X", "Z"):
+        rep.add(
+            f"sine_0.261_alone_mean_error_{j}_observer_adjusted_deg",
+            alone_sine[j].mean_error,
+            note=f"deg; {j} alone (other references 0), max {alone_sine[j].max_error:.2f}°, "
+            f"backlash opened {alone_sine[j].backlash_max:.2f}°; all axes at once: "
+            f"{sine_m[('observer_adjusted', 0.261)][j].mean_error:.2f}°",
+            label=f"sine 0.261 rad/s mean |e| {j} driven alone, observer (adjusted) [deg]",
+        )
+    for name in loops:
+        for j in AXES:
+            m = sine_m[(name, 0.261)][j]
+            rep.add(
+                f"sine_0.261_backlash_{j}_{name}_deg",
+                m.backlash_max,
+                note=f"deg at the joint; the pair paid out {m.payout_end:+.3f} mm of tendon "
+                f"(pretension stretch {2000 * abs(_pretension_stretch(plant, j)):.2f} mm per pair)",
+                label=f"sine 0.261 rad/s backlash opened {j}, {LABELS[name]} [deg]",
+            )
     for key, m in sine_m.items():
         for j in AXES:
             rep.metrics[f"sine_{key[1]:g}_saturated_fraction_{j}_{key[0]}"] = m[
@@ -451,20 +507,28 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
             ].saturated_speed
             rep.metrics[f"sine_{key[1]:g}_mean_error_{j}_{key[0]}_deg"] = m[j].mean_error
             rep.metrics[f"sine_{key[1]:g}_max_error_{j}_{key[0]}_deg"] = m[j].max_error
+            rep.metrics[f"sine_{key[1]:g}_payout_{j}_{key[0]}_mm"] = m[j].payout_end
+            rep.metrics[f"sine_{key[1]:g}_backlash_{j}_{key[0]}_deg"] = m[j].backlash_max
     rep.paragraph(
         f"**Sinusoids.** At 0.261 rad/s the 90° sinusoid asks for {demand:.1f} °/s at its "
         "zero crossings: below X's and Z's 58.5 °/s, above Y's 16.8 °/s, so Y's pair sits "
         "at 10 V around every zero crossing, Y falls behind at its no-load speed and "
         "catches up only after the reference turns (its largest error comes a few seconds "
         "after a zero crossing) - the thesis's explanation holds, as a speed limit rather "
-        "than an inertia effect. X and Z track to a few degrees; their largest error comes "
-        "right at the start, when the reference starts at full speed from rest (the thesis "
-        "also found its 4.57° 'at the beginning of the simulation before the manipulator "
-        "begins to move'; its 't = .4234 milliseconds' can only be seconds). Under the "
-        "cascade that start-up error is the outer loop's velocity lag v/Kp; under the "
-        "per-joint observer X and Z also carry the coupling of the axes below them (the "
-        "idler terms move a distal joint when a proximal one turns, and the observer, "
-        "unlike the cascade's motor references, does not compensate it), X more than Z. "
+        "than an inertia effect. X and Z track to a few degrees. Under the cascade their "
+        "largest error comes right at the start, when the reference starts at full speed "
+        "from rest: the outer loop's velocity lag v/Kp before its integral catches up (the "
+        "thesis also found its 4.57° 'at the beginning of the simulation before the "
+        "manipulator begins to move'; its 't = .4234 milliseconds' can only be seconds). "
+        "Under the per-joint observer X and Z also carry the coupling of the axes below "
+        "them: the idler terms move a distal joint when a proximal one turns, and the "
+        "observer, unlike the cascade's motor references, does not compensate it (X driven "
+        "alone tracks like Z alone; X gets Z's and Y's terms, Z only Y's). The observer "
+        "also loses the pretension: it drives a pair with +u and −u, and the motor reeling "
+        "in against the tension turns slower than the unloaded one paying out, so the pair "
+        "pays out tendon every time it moves until both tendons go slack around the joint "
+        "(backlash rows); the cascade's per-motor speed loops keep the two motors' travel "
+        "equal and hold it, except where the pair is saturated (Y). "
         "At 1 rad/s (90 °/s) every axis saturates, and X is slower than Z: in phase with "
         "Y and Z, X's motors also pay out the idler terms of both axes below it (as under "
         "the common input), so even the cascade, which commands those terms, runs out of "

@@ -130,3 +130,23 @@ def test_chapter5_inconsistencies(study):
     assert m["routh_kcr_continuous"] == math.inf
     assert m["routh_kcr_continuous__thesis"] == 57.64
     assert 0 < m["routh_kcr_sampled"] < 57.64
+
+
+def test_observer_couples_and_loses_pretension(study):
+    """Why the per-joint observer tracks X and Z worse than the cascade at 0.261 rad/s:
+
+    * coupling: X and Z driven alone track alike (within 10 %), and driving all three
+      axes raises X's error more than Z's (X's tendons cross both Y's and Z's idlers);
+    * pretension: the observer's ±u pairs pay out tendon (X opens > 0.3° of backlash),
+      the cascade's per-motor speed loops hold it (X and Z < 0.05°)."""
+    _, m, _ = study
+    x_alone = m["sine_0.261_alone_mean_error_X_observer_adjusted_deg"]
+    z_alone = m["sine_0.261_alone_mean_error_Z_observer_adjusted_deg"]
+    assert x_alone == pytest.approx(z_alone, rel=0.10)
+    x_all = m["sine_0.261_mean_error_X_observer_adjusted_deg"]
+    z_all = m["sine_0.261_mean_error_Z_observer_adjusted_deg"]
+    assert x_all - x_alone > z_all - z_alone > 0
+    assert m["sine_0.261_backlash_X_observer_adjusted_deg"] > 0.3
+    for j in ("X", "Z"):
+        assert m[f"sine_0.261_backlash_{j}_cascade_deg"] < 0.05
+        assert m[f"sine_0.261_mean_error_{j}_cascade_deg"] < x_all
