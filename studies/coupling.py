@@ -70,7 +70,7 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
 
     rep = Report("Cross-coupling of the 3-DOF spherical wrist (thesis 5.5)")
     _metrics(rep, inertial, trans, closed, verdict.holds_taut, verdict.holds_slack, st)
-    cols = summary_columns(inertial, trans, closed)
+    cols = summary_columns(inertial, trans, closed, omega=st.sine_omega)
     for part, columns in cols.items():
         rep.metrics[f"table_{part}"] = {
             r.label: {k: _num(v) for k, v in r.values.items()} for r in pair_table(names, columns)
@@ -139,7 +139,9 @@ def _definitions(st: AnalysisSettings, trans: TransmissionResult) -> str:
         "Inertial: 'links, j free' = (M⁻¹)_ji/(M⁻¹)_ii, the acceleration an unheld joint j "
         "takes per unit acceleration of i (max over the workspace grid); 'normalised' = "
         "M_ji/√(M_jj M_ii); 'links + motors' adds the motors' inertia reflected through "
-        "rigid tendons, Rᵀ diag(J_out/r_m²) R; 'closed-loop share' = |c(full links) − "
+        "rigid tendons, Rᵀ diag(J_out/r_m²) R; 'j held' = max |M_ji| ω²/K_q,jj, the "
+        "deflection of joint j on its locked-motor tendon stiffness per degree of a sinusoid "
+        "of i at ω; 'closed-loop share' = |c(full links) − "
         "c(decoupled links, q̈_j = (τ_j − g_j)/M_jj)| in the same closed-loop runs. "
         "Transmission: joint i driven by its own motor pair (or loaded by a torque), every "
         "other motor locked; 'servoed' = the other joints' pairs follow φ_j = −κ q_j "
@@ -265,6 +267,20 @@ def _metrics(
             None,
             "mN m, at the thesis 5.7 no-load speeds",
             label=f"worst C(q,q̇)q̇ at no-load speeds on {b.joint} [mN m]",
+        )
+        rep.add(
+            f"velocity_torque_limit_{b.joint}_mNm",
+            1e3 * b.velocity["limit"],
+            None,
+            "mN m, at the URDF velocity limits (3 rad/s)",
+            label=f"worst C(q,q̇)q̇ at the velocity limits on {b.joint} [mN m]",
+        )
+        rep.add(
+            f"inertial_reaction_{b.joint}_mNm",
+            1e3 * b.reaction,
+            None,
+            "mN m, max |M_ji| a_i at the drive-limited accelerations (joint j held)",
+            label=f"inertial reaction on held {b.joint} [mN m]",
         )
     m = inertial.maps
     fa = m.peak(m.free_acceleration)

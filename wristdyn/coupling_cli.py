@@ -101,7 +101,7 @@ def run_cli(args: argparse.Namespace) -> int:
     inertial = analyse_inertial(rig, drive, st) if "inertial" in parts else None
     trans = analyse_transmission(rig, drive, st) if "transmission" in parts else None
     closed = analyse_closed_loop(rig, drive, st) if "closed-loop" in parts else None
-    cols = summary_columns(inertial, trans, closed)
+    cols = summary_columns(inertial, trans, closed, omega=st.sine_omega)
     unit = "%" if args.percent else "deg/deg"
     for part, columns in cols.items():
         title = part.replace("_", " ")

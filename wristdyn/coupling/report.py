@@ -645,13 +645,28 @@ def _offdiag_peak(values: FloatArray) -> float:
     return float(np.max(p))
 
 
+def held_coupling(inertial: InertialResult, omega: float) -> FloatArray:
+    """C[j, i] = max_q |M_ji| ω² / K_q,jj [deg/deg]: joint j held by its locked-motor
+    tendons while joint i oscillates at ω [rad/s] (reaction M_ji q̈_i, q̈_i = −ω² q_i,
+    on the joint stiffness K_q,jj [N m/rad]); zero on the diagonal."""
+    Mp = InertialMaps.peak(inertial.maps.mass)
+    K = np.array([b.tendon_stiffness for b in inertial.budget])
+    C = Mp * omega**2 / K[:, None]
+    np.fill_diagonal(C, 1.0)
+    return np.asarray(C, dtype=float)
+
+
 def summary_columns(
     inertial: InertialResult | None,
     transmission: TransmissionResult | None,
     closed: ClosedLoopResult | None,
+    omega: float = 0.261,
 ) -> dict[str, dict[str, FloatArray]]:
     """The coupling matrices of the three tables {"inertial"|"transmission"|"closed_loop":
-    {column label: C (n, n) [deg/deg]}}."""
+    {column label: C (n, n) [deg/deg]}}.
+
+    omega: frequency of the "j held" inertial column [rad/s]
+    """
     out: dict[str, dict[str, FloatArray]] = {}
     if inertial is not None:
         m = inertial.maps
@@ -659,6 +674,7 @@ def summary_columns(
             "links, j free (max over workspace)": m.peak(m.free_acceleration),
             "normalised M_ji/√(M_jj M_ii) (max)": m.peak(m.normalized),
             "links + motors, j free (max)": m.peak(m.free_acceleration_drive),
+            f"j held by locked tendons, i at {omega:.3g} rad/s": held_coupling(inertial, omega),
         }
         if closed is not None:
             for b in sorted({k[3] for k in closed.matrices}):
