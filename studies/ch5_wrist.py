@@ -199,22 +199,25 @@ class SineMetrics:
 
 def pair_payout(plant: Plant, tr: Trace, joint: str) -> tuple[FloatArray, FloatArray]:
     """Common mode of a joint's antagonistic pair: the tendon both motors have paid out,
-    p = r_m (θ_m+ + θ_m−) [m] (the pair's total stretch is e+ + e− = −p − 2 e0, whatever
-    the joints do), and the backlash it opens once the pretension stretch is used up,
-    b = max(0, p + 2 e0)/|R_jj| [rad at the joint] (both tendons slack inside ±b/2)."""
+    p = r_m (θ_m+ + θ_m−) [m] (the pair's total stretch is e+ + e− = −p − e0+ − e0−,
+    whatever the joints do), and the backlash it opens once the pretension stretch is used
+    up, b = max(0, p + e0+ + e0− + s+ + s−)/|R_jj| [rad at the joint] (a tendon is slack
+    for e ≤ s, so both are inside a band of width b)."""
     d = plant.drive
     j = plant.joint_names.index(joint)
     tp, tm = plant.tendon_names.index(f"{joint}+"), plant.tendon_names.index(f"{joint}-")
     payout = d.r_m[tp] * tr[f"theta_m.{joint}+"] + d.r_m[tm] * tr[f"theta_m.{joint}-"]
-    e0 = sum(float(getattr(d.tendons[t], "e0", 0.0)) for t in (tp, tm))
-    backlash = np.maximum(0.0, payout + e0) / abs(float(d.coupling.R[tp, j]))
+    cables = [getattr(d.tendons[t], "tendon", d.tendons[t]) for t in (tp, tm)]
+    offset = sum(float(c.e0) + float(c.s) for c in cables)
+    backlash = np.maximum(0.0, payout + offset) / abs(float(d.coupling.R[tp, j]))
     return payout, backlash
 
 
 def _pretension_stretch(plant: Plant, joint: str) -> float:
-    """The home stretch −e0 of the joint's ``+`` tendon [m] (the pretension's)."""
+    """The pretension stretch −e0 − s of the joint's ``+`` tendon at home [m]."""
     t = plant.tendon_names.index(f"{joint}+")
-    return -float(getattr(plant.drive.tendons[t], "e0", 0.0))
+    cable = getattr(plant.drive.tendons[t], "tendon", plant.drive.tendons[t])
+    return -float(cable.e0) - float(cable.s)
 
 
 def sine_metrics(plant: Plant, tr: Trace, joint: str, u_limit: float) -> SineMetrics:
