@@ -204,12 +204,17 @@ def test_killed_worker_and_interrupted_run_resume(
     plan = make_plan(s)
     written = store.finished(plan.chunks)
     assert len(written) == 4
-    # a corrupt partition (as a non-atomic writer could leave) is not taken as finished
+    # the temporary file a writer killed mid-write leaves is hidden from readers ...
     victim = sorted(written)[-1]
+    stale = store.data / f".chunk-{victim:06d}.parquet.x1.tmp"
+    stale.write_bytes(b"partial")
+    assert read_results(tmp_path).num_rows == len(written)
+    # a corrupt partition (as a non-atomic writer could leave) is not taken as finished
     store.chunk_path(victim).write_bytes(b"PAR1 truncated")
     written.discard(victim)
     assert store.finished(plan.chunks) == written
     res = run_sweep(s, tmp_path, client=cluster_client, progress=None)
+    assert not stale.exists()  # ... and removed when the sweep resumes
     assert set(res.skipped) == written
     assert sorted(res.computed) == sorted(set(range(9)) - written)  # nothing redone
     table = read_results(tmp_path)

@@ -10,8 +10,9 @@ A partition is written under a hidden temporary name in the same folder, flushed
 and renamed into place (``os.replace``), so it is either absent or complete; readers
 (``pyarrow.dataset``) skip hidden files. A chunk counts as finished when its partition
 exists and its footer says it holds the chunk's row count; a rerun of the same spec
-computes only the chunks that are not finished. A manifest of a different spec in the
-same folder is an error (the results would mix).
+computes only the chunks that are not finished (and removes the temporary file a killed
+writer left). One sweep process writes a folder at a time. A manifest of a different
+spec in the same folder is an error (the results would mix).
 """
 
 from __future__ import annotations
@@ -137,6 +138,8 @@ class ResultStore:
         spec. Returns True when resuming. Raises :class:`SpecError` for another spec."""
         old = self.read_manifest()
         if old is not None:
+            for stale in self.data.glob(".chunk-*.tmp"):  # a writer killed mid-write
+                stale.unlink(missing_ok=True)
             if old.get("spec_digest") != manifest["spec_digest"]:
                 raise SpecError(
                     f"{self.out} holds results of another spec (digest "
