@@ -44,6 +44,7 @@ from wristdyn.identification.problem import (
     check_units,
     default_position_cutoff,
     require_channels,
+    reweighted_scale,
     speed_estimate,
     split_parameters,
 )
@@ -206,7 +207,7 @@ def fit_closed_loop(
             width = measured[c].shape[1]
             rc = res.residual[offset : offset + n_k * width] * scales[c]
             offset += n_k * width
-            scales[c] = channel_scale(rc)
+            scales[c] = reweighted_scale(channel_scale(rc), scales[c])
         res = levenberg_marquardt(
             residual, res.theta, split.lower, split.upper, max_iter=max_iter,
             progress=progress, label=f"{label} (reweighted)",

@@ -212,7 +212,7 @@ def channel_scale(x: FloatArray) -> float:
     return s if s > 0 and math.isfinite(s) else 1.0
 
 
-def motion_bandwidth(q: FloatArray, ts: float, energy: float = 0.999) -> float:
+def motion_bandwidth(q: FloatArray, ts: float, energy: float = 0.99) -> float:
     """The motion bandwidth f_m of a position signal [Hz]: the frequency below which a
     fraction ``energy`` of the energy of the linearly detrended position lies (periodogram),
     clipped to [0.1 Hz, Nyquist/20].
@@ -237,3 +237,9 @@ def default_position_cutoff(q: FloatArray, ts: float) -> float:
     """Default position-filter cut-off [Hz]: 10 × :func:`motion_bandwidth`, at most 0.4 ×
     Nyquist (the rule "5-10 × the motion bandwidth", upper end)."""
     return float(min(10.0 * motion_bandwidth(q, ts), 0.4 * 0.5 / ts))
+
+
+def reweighted_scale(residual_rms: float, scale: float) -> float:
+    """New channel scale after a first fit: the residual RMS, but not below 1e-6 × the
+    first scale (a noise-free fit would otherwise blow the weights up) [channel unit]."""
+    return max(residual_rms, 1e-6 * scale)

@@ -156,7 +156,7 @@ def _trace(
         "true_velocity": model.velocity_unit,
     }
     if reference is not None:
-        chans["reference"] = reference
+        chans["reference"] = _channel(np.asarray(reference, dtype=float))
         units["reference"] = model.position_unit
     if load is not None:
         chans["load"] = load
@@ -389,6 +389,14 @@ RIG_CONTROLLERS: dict[str, CascadeController] = {
 }
 
 
+#: default (amplitude [rad], acceleration [rad/s²]) of the rig examples' references, within
+#: what the motors reach at 10 V (thesis 5.7: Y is about 3.5 times slower than X and Z)
+RIG_REFERENCES: dict[str, tuple[float, float]] = {
+    "tendon_rig_1dof": (0.4, 5.0),
+    "spherical_wrist_3dof": (0.15, 1.0),
+}
+
+
 def rig_example(
     rig: str,
     *,
@@ -396,8 +404,8 @@ def rig_example(
     noisy: bool = False,
     position_noise: float = 1e-4,
     seed: int = 0,
-    amplitude: float = 0.4,
-    acceleration: float = 5.0,
+    amplitude: float | None = None,
+    acceleration: float | None = None,
     true: Mapping[str, float] | None = None,
     compile: bool = True,
 ) -> Example:
@@ -406,11 +414,15 @@ def rig_example(
 
     rig: ``"tendon_rig_1dof"`` or ``"spherical_wrist_3dof"``
     duration [s]; noisy: position noise σ ``position_noise`` [rad]; seed
-    amplitude [rad], acceleration [rad/s²]: of the references
+    amplitude [rad], acceleration [rad/s²]: of the references (default
+        :data:`RIG_REFERENCES`)
     true: parameter values replacing the nominal ones (the truth) [SI]
     """
     model = PlantModel(rig)
     ctl = RIG_CONTROLLERS[rig]
+    amp_default, acc_default = RIG_REFERENCES[rig]
+    amplitude = amp_default if amplitude is None else amplitude
+    acceleration = acc_default if acceleration is None else acceleration
     rng = np.random.default_rng(seed)
     refs = [
         bang_bang_reference(duration, ctl.ts, amplitude, acceleration, seed=rng)[1]
