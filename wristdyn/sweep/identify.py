@@ -233,6 +233,17 @@ class JointIdimLS(Identifier):
         )
 
 
+def _identification() -> tuple[Any, Any]:
+    """The modules of wristdyn.identification the adapter uses, imported at run time (the
+    seam: this package does not depend on them being present)."""
+    import importlib
+
+    return (
+        importlib.import_module("wristdyn.identification.idim"),
+        importlib.import_module("wristdyn.identification.models"),
+    )
+
+
 class DriveIdimLS(JointIdimLS):
     """Adapter to :func:`wristdyn.identification.idim.fit_idim` (Gautier's IDIM-LS with
     parallel filtering and decimation): each joint as a 1-DOF drive of inertia J_eq driven
@@ -264,7 +275,7 @@ class DriveIdimLS(JointIdimLS):
     @classmethod
     def from_options(cls, options: Mapping[str, Any], plant: Plant, where: str) -> DriveIdimLS:
         try:
-            import wristdyn.identification.idim  # noqa: F401
+            _identification()
         except ImportError as exc:
             raise SpecError(
                 f"{where}.method: 'idim_ls' needs wristdyn.identification.idim ({exc}); "
@@ -287,9 +298,10 @@ class DriveIdimLS(JointIdimLS):
 
     def identify(self, trace: Trace, plant: Plant, p: NamedVector) -> Estimate:
         from wristdyn.friction import CoulombViscous
-        from wristdyn.identification.idim import fit_idim
-        from wristdyn.identification.models import DriveModel
         from wristdyn.trace import Trace as TraceCls
+
+        idim, models = _identification()
+        fit_idim, DriveModel = idim.fit_idim, models.DriveModel
 
         est, sig, rms = [], [], []
         for j in self.joints:
