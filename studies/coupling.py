@@ -17,7 +17,6 @@ from typing import Any
 import numpy as np
 
 from wristdyn.coupling.report import (
-    NEGLIGIBLE,
     THESIS_SPEED_RPM,
     AnalysisSettings,
     ClosedLoopResult,
@@ -200,13 +199,46 @@ def _findings(
             f"- closed loop, {ctl}: largest step coupling {100 * np.nanmax(a[off]):.3g} % taut, "
             f"{100 * np.nanmax(b[off]):.3g} % with {1e3 * st.slack:g} mm slack."
         )
+    share = {
+        ctl: float(
+            np.nanmax(
+                np.fmax(
+                    closed.inertial_contribution(ctl, "step", float(st.slack)),
+                    closed.inertial_contribution(ctl, "sine", float(st.slack)),
+                )
+                * ~np.eye(len(names), dtype=bool)
+            )
+        )
+        for ctl in st.controllers
+        if not np.all(np.isnan(closed.inertial_contribution(ctl, "step", float(st.slack))))
+    }
+    y_cycle = {
+        ctl: DEG * float(v[0])
+        for (ctl, inertia, b), v in closed.baseline.items()
+        if inertia == "full" and b == float(st.slack)
+    }
     lines.append(
         "- **Inertia matters only inside the slack.** With taut tendons each joint is tied "
         "to its geared motors, whose reflected inertia is ~10³ times the links' and whose "
-        "friction is ~10⁴ times the velocity-product torques at 10 rpm; in a slack band the "
-        "joint is held by its bearing alone, and at 10 rpm the velocity products exceed the "
-        f"bearing friction, so they move the joint through its free play (closed-loop share "
-        f"> {NEGLIGIBLE:g} deg/deg with slack)."
+        "friction is ~10⁴ times the velocity-product torques at 10 rpm, so the links' "
+        "inertia changes no closed-loop coupling by more than a few 1e-4 deg/deg. With "
+        "slack two things change: a joint inside its free play is held by its bearing "
+        "alone (0.2 mN m, below the 10 rpm velocity products), and the slack pairs chatter "
+        "(self-excited range of q_Y with every reference at zero: "
+        + ", ".join(f"{c} {v:.2g}°" for c, v in y_cycle.items())
+        + "), whose tendon impacts are accelerations of tens of rad/s², not the 'low "
+        "angular accelerations' the thesis assumed. Through M_XY (nonzero once Z has turned) "
+        "those impacts push X across its free play: the links' inertia then changes the "
+        "coupling by up to "
+        + ", ".join(f"{c} {100 * v:.2g} %" for c, v in share.items())
+        + " (full vs decoupled links, robust to 1e-9…1e-4 perturbations of the command)."
+    )
+    lines.append(
+        "- **Controllers.** The routing drag is what the closed loops must reject: the "
+        "routing-compensated cascade leaves about 1 %, the independent-joint cascade (PID "
+        "with integral action, no compensation) a transient of several %, and the observer "
+        "(no integral action, no compensation, friction not fed forward) keeps a large part "
+        "of the −0.31 drag as a standing error."
     )
     lines.append(
         f"- The thesis's speeds: the no-load joint speeds (58.5, 16.8 °/s) are both below "
