@@ -175,6 +175,8 @@ def main() -> int:
         "overhead_dask1_vs_direct": direct / d1["runs_per_second"],
         "overhead_dask2_vs_direct_per_worker": 2 * direct / d2["runs_per_second"],
         "speedup_dask2_vs_dask1": d2["runs_per_second"] / d1["runs_per_second"],
+        # share of the 1-worker wall time not spent inside the tasks (scheduling, transfer)
+        "dask1_outside_task_share": 1.0 - d1["task_seconds_per_run"] * d1["runs_per_second"],
     }
     print(
         f"sweep throughput, {a.rig}, {a.runs} runs of {a.duration:g} s "
@@ -195,6 +197,11 @@ def main() -> int:
         f"{res['speedup_dask2_vs_dask1']:.2f}x; cluster start + warm-up "
         f"{res['dask1_startup_seconds']:.1f} s (1 worker), {res['dask2_startup_seconds']:.1f} s "
         "(2 workers)"
+    )
+    print(
+        f"dask 1 worker: {1e3 * res['dask1_task_seconds_per_run']:.2f} ms per run inside the "
+        f"tasks vs {1e3 / direct:.2f} ms direct; time outside the tasks (scheduling, "
+        f"transfer, writing) {100 * res['dask1_outside_task_share']:.1f} % of the wall time"
     )
     if a.json:
         a.json.parent.mkdir(parents=True, exist_ok=True)
