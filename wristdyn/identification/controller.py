@@ -7,7 +7,8 @@ position y::
     v̂[k]   = (y_f[k] − y_f[k−1])/Ts                backward difference
     v_ref  = PID_pos(r − y)          (position loop; absent: r is a velocity reference)
     c      = PID_vel(v_ref − v̂)      (velocity loop; absent: c = v_ref)
-    c_sat  = min(max(c, u_min), u_max)             command saturation [command unit]
+    c_sat  = min(max(c, u_min), u_max)             command saturation [command unit]; the
+                                                   last PID clamps its integral against it
     force  = drive_gain·c_sat                       [N m, N, or V for a rig plant]
 
 Each PID is in parallel form with any gain zero, discretised by backward Euler::
@@ -120,20 +121,31 @@ class PIDGains:
         """True if every gain is zero."""
         return self.kp == 0 and self.ki == 0 and self.kd == 0
 
-    def step(self, state: Sequence[Any], e: Any, ts: float) -> tuple[list[Any], Any]:
-        """One sample: state ``[I, D, e_prev]``, error e [in] → (new state, output [out])."""
+    def step(
+        self,
+        state: Sequence[Any],
+        e: Any,
+        ts: float,
+        limits: tuple[float, float] = (-math.inf, math.inf),
+    ) -> tuple[list[Any], Any]:
+        """One sample: state ``[I, D, e_prev]``, error e [in] → (new state, output [out]).
+
+        limits: further output limits (the command saturation of the loop) [out]; the
+            output is clipped to the tighter of these and (out_min, out_max), with clamping
+            anti-windup against them
+        """
+        lo = max(self.out_min, limits[0])
+        hi = min(self.out_max, limits[1])
         i_prev, d_prev, e_prev = state
         di = self.ki * ts * e
         d = (self.tf * d_prev + self.kd * (e - e_prev)) / (self.tf + ts)
         v = self.kp * e + i_prev + di + d
         i_new = i_prev + di
-        if math.isfinite(self.out_max) or math.isfinite(self.out_min):
-            pushing = ca.logic_or(
-                ca.logic_and(v > self.out_max, di > 0), ca.logic_and(v < self.out_min, di < 0)
-            )
+        if math.isfinite(hi) or math.isfinite(lo):
+            pushing = ca.logic_or(ca.logic_and(v > hi, di > 0), ca.logic_and(v < lo, di < 0))
             i_new = ca.if_else(pushing, i_prev, i_new)
             v = self.kp * e + i_new + d
-            v = ca.fmin(ca.fmax(v, self.out_min), self.out_max)
+            v = ca.fmin(ca.fmax(v, lo), hi)
         return [i_new, d, e], v
 
     def to_dict(self) -> dict[str, float]:
@@ -219,12 +231,14 @@ class CascadeController:
         yf = taps[0] * y + sum((taps[i] * hist[i - 1] for i in range(1, len(taps))), 0.0)
         yf_prev = sum((taps[i] * hist[i] for i in range(len(taps))), 0.0)
         v_hat = (yf - yf_prev) / self.ts
+        sat = (self.u_min, self.u_max)
         if self.position is not None:
-            s_pos, v_ref = self.position.step([xc[0], xc[1], xc[2]], r - y, self.ts)
+            pos_lim = sat if self.velocity is None else (-math.inf, math.inf)
+            s_pos, v_ref = self.position.step([xc[0], xc[1], xc[2]], r - y, self.ts, pos_lim)
         else:
             s_pos, v_ref = [xc[0], xc[1], xc[2]], r
         if self.velocity is not None:
-            s_vel, c = self.velocity.step([xc[3], xc[4], xc[5]], v_ref - v_hat, self.ts)
+            s_vel, c = self.velocity.step([xc[3], xc[4], xc[5]], v_ref - v_hat, self.ts, sat)
         else:
             s_vel, c = [xc[3], xc[4], xc[5]], v_ref
         c = ca.fmin(ca.fmax(c, self.u_min), self.u_max)

@@ -78,6 +78,8 @@ class LoopSimulator:
         (generation only; 0: none)
     chunk: samples per compiled mapaccum call
     compile: compile the chunk functions with :func:`wristdyn.codegen.compile_function`
+    flags: compiler optimisation flags (``-O1`` compiles the wrist's sensitivity code about
+        twice as fast as ``-O3``; the library is cached on disk either way)
     """
 
     model: IdentificationModel
@@ -89,6 +91,7 @@ class LoopSimulator:
     resolution: float = 0.0
     chunk: int = 1000
     compile: bool = True
+    flags: tuple[str, ...] = ("-O1",)
 
     def __post_init__(self) -> None:
         if self.ts <= 0 or not math.isfinite(self.ts):
@@ -300,12 +303,12 @@ class LoopSimulator:
     @cached_property
     def _chunk_plain(self) -> Any:
         f = self._tick(False).mapaccum("ident_run", self.chunk, 2)
-        return compile_function(f) if self.compile else f
+        return compile_function(f, flags=self.flags) if self.compile else f
 
     @cached_property
     def _chunk_sens(self) -> Any:
         f = self._tick(True).mapaccum("ident_run_s", self.chunk, 4)
-        return compile_function(f) if self.compile else f
+        return compile_function(f, flags=self.flags) if self.compile else f
 
     # ---- running ----------------------------------------------------------------------
 
