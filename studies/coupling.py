@@ -21,6 +21,7 @@ from wristdyn.coupling.report import (
     AnalysisSettings,
     ClosedLoopResult,
     InertialResult,
+    ShareCheck,
     TransmissionResult,
     analyse_closed_loop,
     analyse_inertial,
@@ -29,6 +30,7 @@ from wristdyn.coupling.report import (
     loop_width_matrix,
     markdown_pair_table,
     pair_table,
+    perturbation_spreads,
     summary_columns,
 )
 from wristdyn.model import load_rig
@@ -57,7 +59,8 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
     inertial = analyse_inertial(rig, drive, st)
     trans = analyse_transmission(rig, drive, st)
     closed = analyse_closed_loop(rig, drive, st)
-    verdict = inertial_verdict(inertial, closed, st.slack)
+    spreads = perturbation_spreads(rig, drive, closed, st)
+    verdict = inertial_verdict(inertial, closed, st.slack, spreads)
     names = rig.joint_names
 
     _plot_inertial(out, inertial)
@@ -97,7 +100,10 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
         + ", ".join(f"{j} {DEG * w:.4g} deg" for j, w in trans.free_play.items())
     )
     rep.paragraph(_baseline_table(closed, st))
-    rep.paragraph(_findings(inertial, trans, closed, st, params))
+    rep.metrics["inertial_share_perturbation_check"] = {
+        c: dataclasses.asdict(v) for c, v in spreads.items()
+    }
+    rep.paragraph(_findings(inertial, trans, closed, st, params, spreads))
     rep.paragraph(_undone())
     return rep.write(out)
 
@@ -164,6 +170,7 @@ def _findings(
     closed: ClosedLoopResult,
     st: AnalysisSettings,
     params: SphericalWrist3Dof,
+    spreads: dict[str, ShareCheck],
 ) -> str:
     names = inertial.joint_names
     k = params.drive_train().tendons[0].k  # type: ignore[attr-defined]
@@ -199,19 +206,6 @@ def _findings(
             f"- closed loop, {ctl}: largest step coupling {100 * np.nanmax(a[off]):.3g} % taut, "
             f"{100 * np.nanmax(b[off]):.3g} % with {1e3 * st.slack:g} mm slack."
         )
-    share = {
-        ctl: float(
-            np.nanmax(
-                np.fmax(
-                    closed.inertial_contribution(ctl, "step", float(st.slack)),
-                    closed.inertial_contribution(ctl, "sine", float(st.slack)),
-                )
-                * ~np.eye(len(names), dtype=bool)
-            )
-        )
-        for ctl in st.controllers
-        if not np.all(np.isnan(closed.inertial_contribution(ctl, "step", float(st.slack))))
-    }
     y_cycle = {
         ctl: DEG * float(v[0])
         for (ctl, inertia, b), v in closed.baseline.items()
@@ -228,10 +222,16 @@ def _findings(
         + ", ".join(f"{c} {v:.2g}°" for c, v in y_cycle.items())
         + "), whose tendon impacts are accelerations of tens of rad/s², not the 'low "
         "angular accelerations' the thesis assumed. Through M_XY (nonzero once Z has turned) "
-        "those impacts push X across its free play: the links' inertia then changes the "
-        "coupling by up to "
-        + ", ".join(f"{c} {100 * v:.2g} %" for c, v in share.items())
-        + " (full vs decoupled links, robust to 1e-9…1e-4 perturbations of the command)."
+        "those impacts push X across its free play. Largest change of a coupling by the "
+        "links' inertia (full vs decoupled links) per controller, and the spread of the same "
+        "run under 1e-9…1e-4 relative perturbations of its command (a chaotic limit cycle "
+        "spreads as much as the share): "
+        + "; ".join(
+            f"{c}: {v.share:.3g} deg/deg ({v.pair}, {v.signal}), spread {v.spread:.2g}"
+            + (" — robust" if v.robust else " — within the chaotic spread")
+            for c, v in spreads.items()
+        )
+        + "."
     )
     lines.append(
         "- **Controllers.** The routing drag is what the closed loops must reject: the "

@@ -41,6 +41,7 @@ from wristdyn.coupling.report import (
     AnalysisSettings,
     ClosedLoopResult,
     InertialResult,
+    ShareCheck,
     TransmissionResult,
     Verdict,
     analyse_closed_loop,
@@ -50,6 +51,7 @@ from wristdyn.coupling.report import (
     inertial_verdict,
     markdown_pair_table,
     pair_table,
+    perturbation_spreads,
     summary_columns,
 )
 from wristdyn.coupling.servo import (
@@ -87,6 +89,7 @@ __all__ = [
     "InertialResult",
     "JointTorqueBudget",
     "LinkDynamicsPlant",
+    "ShareCheck",
     "TransmissionResult",
     "Verdict",
     "WorkspaceGrid",
@@ -114,6 +117,7 @@ __all__ = [
     "mass_matrix",
     "normalized_coupling",
     "pair_table",
+    "perturbation_spreads",
     "servoed_coupling",
     "simulate_experiments",
     "speed_for_torque",

@@ -118,16 +118,15 @@ class AnalysisSettings:
 
     @classmethod
     def short(cls) -> AnalysisSettings:
-        """CI settings: coarse grids, 3 s runs (20° step, 5° sine at 2.09 rad/s)."""
+        """CI settings: coarse grids, 3 s runs (45° step, 5° sine at 2.09 rad/s)."""
         return cls(
             grid=7,
             sweep_points=15,
-            step_amplitude=deg2rad(20.0),
             sine_amplitude=deg2rad(5.0),
             sine_omega=2.0 * np.pi / 3.0,
             duration=3.0,
             settle=0.5,
-            decoupled_controllers=("cascade_independent",),
+            decoupled_controllers=("cascade",),
             payloads=(0.0, 0.3),
             slack_values=(0.0, 0.25e-3, 0.5e-3, 1.0e-3),
             pretensions=(0.0, 5.0),
@@ -557,20 +556,92 @@ class Verdict:
         return "\n".join([head, "", *[f"- {s}" for s in self.lines]])
 
 
+@dataclass(frozen=True)
+class ShareCheck:
+    """Is a closed-loop inertial share the links' dynamics or chaos? (one controller)
+
+    controller, signal: the run; pair: "i → j" of the largest share with slack
+    share: |c_full − c_decoupled| [deg/deg]
+    spread: range of c_full over relative perturbations of the command [deg/deg]
+    perturbations: the relative perturbations [1]; couplings: c_full per perturbation
+    """
+
+    controller: str
+    signal: str
+    pair: str
+    share: float
+    spread: float
+    perturbations: tuple[float, ...]
+    couplings: tuple[float, ...]
+
+    @property
+    def robust(self) -> bool:
+        """The share exceeds three times the perturbation spread."""
+        return self.share > 3.0 * self.spread
+
+
+def perturbation_spreads(
+    rig: RigModel,
+    drive: DriveTrain,
+    closed: ClosedLoopResult,
+    settings: AnalysisSettings | None = None,
+) -> dict[str, ShareCheck]:
+    """For each controller run with decoupled links: rerun its largest slack inertial
+    share with the command perturbed by relative 1e-9 … 1e-4 (one batch of the analysis's
+    size, so its compiled run is reused) and measure the spread of the coupling."""
+    st = settings or AnalysisSettings()
+    names = closed.joint_names
+    out: dict[str, ShareCheck] = {}
+    opts = SimOptions(method="rk4", n_sub=st.n_sub, log=("states",))
+    n_sets = 2 * len(names) * 2 + 2
+    pert = (0.0, *(float(p) for p in np.logspace(-9, -4, n_sets - 1)))
+    for ctl in st.controllers:
+        best: tuple[float, str, int, int] | None = None
+        for sig in ("step", "sine"):
+            d = closed.inertial_contribution(ctl, sig, float(st.slack))
+            if np.all(np.isnan(d)):
+                continue
+            d = np.where(np.eye(len(names), dtype=bool), 0.0, np.nan_to_num(d))
+            jj, ii = np.unravel_index(int(np.argmax(d)), d.shape)
+            if best is None or d[jj, ii] > best[0]:
+                best = (float(d[jj, ii]), sig, int(ii), int(jj))
+        if best is None:
+            continue
+        share, sig, i, j = best
+        amp, omega = (
+            (st.step_amplitude, 0.0) if sig == "step" else (st.sine_amplitude, st.sine_omega)
+        )
+        signal: Signal = "step" if sig == "step" else "sine"
+        exps = [
+            Experiment(names[i], signal, amp * (1 + p), omega, float(st.slack), st.settle)
+            for p in pert
+        ]
+        runs = simulate_experiments(
+            rig, drive, exps, ctl, st.settle + st.duration, "full", options=opts
+        )
+        vals = tuple(r.coupling(names[j]) for r in runs)
+        out[ctl] = ShareCheck(
+            ctl, sig, f"{names[i]} → {names[j]}", share, float(np.ptp(vals)), pert, vals
+        )
+    return out
+
+
 def inertial_verdict(
     inertial: InertialResult,
     closed: ClosedLoopResult | None,
     slack: float,
+    spreads: Mapping[str, ShareCheck] | None = None,
 ) -> Verdict:
     """Compare the inertial torques with what holds the joints, and the closed-loop
     inertial contribution (full − decoupled links) with and without slack.
 
     With closed-loop runs the claim holds when every controller's inertial contribution
-    stays below :data:`NEGLIGIBLE` deg/deg. Without them it is judged on torques: taut
-    tendons hold a joint through its motor pair, so the worst velocity-product and
-    reaction torques must stay below 1 % of the pair's friction at the joint; a joint in
-    its slack band is held only by its bearing, so they must stay below the bearing
-    friction.
+    stays below :data:`NEGLIGIBLE` deg/deg, or (with ``spreads`` from
+    :func:`perturbation_spreads`) when a larger one is within the chaotic spread of the
+    same run. Without closed-loop runs it is judged on torques: taut tendons hold a
+    joint through its motor pair, so the worst velocity-product and reaction torques must
+    stay below 1 % of the pair's friction at the joint; a joint in its slack band is held
+    only by its bearing, so they must stay below the bearing friction.
     """
     lines = []
     w10 = rpm2rads(THESIS_SPEED_RPM)
@@ -623,14 +694,29 @@ def inertial_verdict(
                 if not where:
                     continue
                 ok = worst < NEGLIGIBLE
+                note = ""
+                chk = (spreads or {}).get(ctl) if tag == "slack" else None
+                if not ok and chk is not None:
+                    if chk.robust:
+                        note = (
+                            f"; robust: the run spreads by only {chk.spread:.2g} deg/deg "
+                            "under 1e-9…1e-4 perturbations of its command"
+                        )
+                    else:
+                        ok = True
+                        note = (
+                            f"; but the run itself spreads by {chk.spread:.2g} deg/deg under "
+                            "1e-9…1e-4 perturbations of its command (a chaotic slack limit "
+                            "cycle), so this share is not attributable to the inertia"
+                        )
                 ok_all &= ok
                 lines.append(
                     f"closed loop ({ctl}), {tag} tendons"
                     + (f" (lost length {1e3 * slack:g} mm)" if tag == "slack" else "")
                     + f": the links' inertia changes the coupling by at most {worst:.3g} "
                     f"deg/deg ({100 * worst:.2g} %, {where}) — "
-                    + ("negligible" if ok else "not negligible")
-                    + f" (threshold {NEGLIGIBLE:g} deg/deg)"
+                    + ("negligible" if worst < NEGLIGIBLE else "not negligible")
+                    + f" (threshold {NEGLIGIBLE:g} deg/deg){note}"
                 )
             if tag == "taut":
                 holds_taut = ok_all
