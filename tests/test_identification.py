@@ -101,9 +101,13 @@ def test_idim_noisy_within_3_sigma(noisy):
 @pytest.mark.parametrize("variant", ["asymmetric", "stribeck"])
 def test_idim_variants_noise_free(variant):
     ex = drive_example(variant, duration=8.0, seed=5)
-    r = fit_idim(ex.trace, ex.model, filter_position=False, decimation=1,
-                 initial=_start(ex.true, ex.model.default_free(), 1.2) if variant == "stribeck"
-                 else None)  # fmt: skip
+    r = fit_idim(
+        ex.trace,
+        ex.model,
+        filter_position=False,
+        decimation=1,
+        initial=_start(ex.true, ex.model.default_free(), 1.2) if variant == "stribeck" else None,
+    )
     _assert_rel(r, ex.true, 2e-3, [n for n in r.parameters.names])
     assert set(r.parameters.names) >= {"inertia", "offset"} or variant == "stribeck"
 
@@ -127,7 +131,7 @@ def test_sensitivities_match_finite_differences(clean):
     ref = clean.trace["reference"][:1500]
     x0 = m.initial_state([ref[0]], [0.0])
     p = m.parameters().array
-    out, dout = sim.run(ref, x0, p, sensitivities=True)
+    _, dout = sim.run(ref, x0, p, sensitivities=True)
     for j in range(4):
         h = 1e-6 * abs(p[j])
         pp, pm = p.copy(), p.copy()
@@ -142,9 +146,15 @@ def test_loop_matches_independent_simulation():
     """Compiled RK4 loop vs a plain-Python controller and scipy's RK45 between ticks."""
     law = friction_law("coulomb-viscous", viscous=0.05, coulomb=0.2, offset=0.03)
     m = DriveModel(law, 0.01, eps=0.02)
-    ctl = CascadeController(ts=1e-3, position=PIDGains(kp=20.0, ki=5.0),
-                            velocity=PIDGains(kp=1.0, ki=20.0, kd=0.002, tf=0.005),
-                            fir_taps=(0.5, 0.3, 0.2), u_min=-1.0, u_max=1.0, drive_gain=1.5)  # fmt: skip
+    ctl = CascadeController(
+        ts=1e-3,
+        position=PIDGains(kp=20.0, ki=5.0),
+        velocity=PIDGains(kp=1.0, ki=20.0, kd=0.002, tf=0.005),
+        fir_taps=(0.5, 0.3, 0.2),
+        u_min=-1.0,
+        u_max=1.0,
+        drive_gain=1.5,
+    )
     k_total = 600
     ref = np.where(np.arange(k_total) > 50, 0.5, 0.0)
     sim = LoopSimulator(m, 1e-3, ctl, n_sub=20)
@@ -153,7 +163,7 @@ def test_loop_matches_independent_simulation():
     ts = 1e-3
     hist = [0.0, 0.0, 0.0]
     ip = iv = dv = 0.0
-    ep_prev = ev_prev = 0.0
+    ev_prev = 0.0
     x = np.zeros(2)
     q_ref = np.zeros(k_total)
     u_ref = np.zeros(k_total)
@@ -174,7 +184,7 @@ def test_loop_matches_independent_simulation():
             iv += 20.0 * ts * ev
         c = min(max(c, -1.0), 1.0)
         f = 1.5 * c
-        ep_prev, ev_prev = ep, ev
+        ev_prev = ev
         hist = [y, hist[0], hist[1]]
         q_ref[k], u_ref[k] = x[0], f
 
@@ -190,8 +200,12 @@ def test_loop_matches_independent_simulation():
 
 
 def test_closed_loop_noise_free_recovers_parameters(clean):
-    r = fit_closed_loop(clean.trace, clean.model, clean.controller,
-                        initial=_start(clean.true, clean.model.default_free(), 1.5))  # fmt: skip
+    r = fit_closed_loop(
+        clean.trace,
+        clean.model,
+        clean.controller,
+        initial=_start(clean.true, clean.model.default_free(), 1.5),
+    )
     _assert_rel(r, clean.true, 1e-6)
     assert r.relative_errors["position"] < 1e-6 and r.relative_errors["force"] < 1e-6
 
@@ -206,16 +220,18 @@ def test_closed_loop_noisy_within_3_sigma_and_validates(noisy):
 
 def test_closed_loop_asymmetric_with_load():
     ex = drive_example("asymmetric", duration=6.0, seed=7, load=True)
-    r = fit_closed_loop(ex.trace, ex.model, ex.controller,
-                        initial=_start(ex.true, ex.model.default_free(), 1.2))  # fmt: skip
+    r = fit_closed_loop(
+        ex.trace, ex.model, ex.controller, initial=_start(ex.true, ex.model.default_free(), 1.2)
+    )
     _assert_rel(r, ex.true, 1e-6)
 
 
 def test_closed_loop_lugre_noise_free():
     ex = drive_example("lugre", duration=4.0, seed=8)
     free = ("inertia", "sigma2", "coulomb", "static")
-    r = fit_closed_loop(ex.trace, ex.model, ex.controller, free=free,
-                        initial=_start(ex.true, free, 1.2))  # fmt: skip
+    r = fit_closed_loop(
+        ex.trace, ex.model, ex.controller, free=free, initial=_start(ex.true, free, 1.2)
+    )
     _assert_rel(r, ex.true, 1e-6)
 
 
@@ -235,8 +251,13 @@ def rig1():
 
 
 def test_rig1_friction_closed_loop_and_output_error(rig1):
-    free = ("joint.shaft.viscous", "joint.shaft.coulomb", "joint.shaft.static",
-            "motor.shaft+.coulomb", "motor.shaft-.coulomb")  # fmt: skip
+    free = (
+        "joint.shaft.viscous",
+        "joint.shaft.coulomb",
+        "joint.shaft.static",
+        "motor.shaft+.coulomb",
+        "motor.shaft-.coulomb",
+    )
     start = _start(rig1.true, free)
     r = fit_closed_loop(rig1.trace, rig1.model, rig1.controller, free=free, initial=start)
     _assert_rel(r, rig1.true, 1e-6, [n for n in free if rig1.true[n] != 0])
@@ -286,8 +307,14 @@ def test_bad_traces_raise_trace_error(tmp_path, clean, defect):
         units["input"] = "V"
     path = _write_raw_csv(tmp_path / "bad.csv", t, q, u, r)
     with pytest.raises(TraceError):
-        identify(path, method="closed-loop", model="drive", controller=clean.controller,
-                 channels=ch, units=units)  # fmt: skip
+        identify(
+            path,
+            method="closed-loop",
+            model="drive",
+            controller=clean.controller,
+            channels=ch,
+            units=units,
+        )
 
 
 def test_non_converging_fits_raise_convergence_error(clean):
@@ -299,8 +326,9 @@ def test_non_converging_fits_raise_convergence_error(clean):
 
 
 def test_controller_mapping_forms():
-    c = controller_from_mapping({"position": {"kp": 10.0, "ti": 0.5, "td": 0.1},
-                                 "velocity": {"kp": 2.0}, "u_limit": 5.0})  # fmt: skip
+    c = controller_from_mapping(
+        {"position": {"kp": 10.0, "ti": 0.5, "td": 0.1}, "velocity": {"kp": 2.0}, "u_limit": 5.0}
+    )
     assert c.position is not None and c.position.ki == pytest.approx(20.0)
     assert c.position.kd == pytest.approx(1.0)
     assert (c.u_min, c.u_max) == (-5.0, 5.0)
@@ -317,8 +345,19 @@ def test_cli_writes_results_atomically(tmp_path, clean):
         "[position]\nkp = 20.0\n[velocity]\nkp = 1.0\nki = 20.0\n"
     )
     out = tmp_path / "res"
-    args = ["identify", str(path), "--method", "closed-loop", "--controller", str(ctl),
-            "--validate", str(val), "--out", str(out), "--quiet"]  # fmt: skip
+    args = [
+        "identify",
+        str(path),
+        "--method",
+        "closed-loop",
+        "--controller",
+        str(ctl),
+        "--validate",
+        str(val),
+        "--out",
+        str(out),
+        "--quiet",
+    ]
     assert cli_main(args) == 0
     data = json.loads((out / "identification.json").read_text())
     assert data["method"] == "closed-loop"
@@ -336,7 +375,20 @@ def test_cli_writes_results_atomically(tmp_path, clean):
     assert (out / "identification.json").read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".")) == []
     # inline controller options and IDIM on the same file
-    assert cli_main(["identify", str(path), "--method", "idim-ls", "--out", str(tmp_path / "i"),
-                     "--no-figures", "--quiet"]) == 0  # fmt: skip
+    assert (
+        cli_main(
+            [
+                "identify",
+                str(path),
+                "--method",
+                "idim-ls",
+                "--out",
+                str(tmp_path / "i"),
+                "--no-figures",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     d2 = json.loads((tmp_path / "i" / "identification.json").read_text())
     assert d2["parameters"]["inertia"]["value"] == pytest.approx(0.01, rel=2e-2)

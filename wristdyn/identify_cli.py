@@ -18,7 +18,6 @@ Wire it into the main parser with :func:`add_parser`.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from collections.abc import Sequence
 from typing import Any
@@ -50,7 +49,9 @@ def _channels(items: Sequence[str] | None) -> dict[str, str | tuple[str, ...]] |
     pairs = _pairs(items, "--channel")
     if not pairs:
         return None
-    return {k: (tuple(c.strip() for c in v.split(",")) if "," in v else v) for k, v in pairs.items()}
+    return {
+        k: (tuple(c.strip() for c in v.split(",")) if "," in v else v) for k, v in pairs.items()
+    }
 
 
 def _scales(items: Sequence[str] | None) -> dict[str, float | str] | None:
@@ -91,7 +92,9 @@ def _controller(args: argparse.Namespace) -> Any:
         try:
             d["fir_taps"] = [float(t) for t in args.fir_taps.split(",")]
         except ValueError:
-            raise SpecError(f"--fir-taps must be comma-separated numbers, got {args.fir_taps!r}")
+            raise SpecError(
+                f"--fir-taps must be comma-separated numbers, got {args.fir_taps!r}"
+            ) from None
     for key in ("u_limit", "u_min", "u_max", "drive_gain", "ts"):
         if getattr(args, key) is not None:
             d[key] = getattr(args, key)
@@ -178,13 +181,25 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--validate", metavar="TRACE2", help="second trace for cross-validation")
     p.add_argument("--out", required=True, metavar="DIR", help="result folder")
     g = p.add_argument_group("trace reading")
-    g.add_argument("--channel", action="append", metavar="NAME=COLUMN",
-                   help="channel map, e.g. time=t position=q input=u reference=r load=w "
-                   "(COLUMN may be a comma list for multi-joint channels)")  # fmt: skip
-    g.add_argument("--scale", action="append", metavar="NAME=FACTOR",
-                   help="scale factor: a number or the name of a scalar in the file")  # fmt: skip
-    g.add_argument("--unit", action="append", metavar="NAME=UNIT",
-                   help="unit of the scaled values, e.g. position=deg")  # fmt: skip
+    g.add_argument(
+        "--channel",
+        action="append",
+        metavar="NAME=COLUMN",
+        help="channel map, e.g. time=t position=q input=u reference=r load=w "
+        "(COLUMN may be a comma list for multi-joint channels)",
+    )
+    g.add_argument(
+        "--scale",
+        action="append",
+        metavar="NAME=FACTOR",
+        help="scale factor: a number or the name of a scalar in the file",
+    )
+    g.add_argument(
+        "--unit",
+        action="append",
+        metavar="NAME=UNIT",
+        help="unit of the scaled values, e.g. position=deg",
+    )
     g = p.add_argument_group("model and parameters")
     g.add_argument("--free", help="comma-separated names of the fitted parameters")
     g.add_argument("--init", action="append", metavar="NAME=VALUE", help="start value [SI]")
@@ -195,9 +210,14 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     g.add_argument("--controller", metavar="CTL.toml", help="controller TOML file")
     for loop, unit in (("pos", "velocity per position error"), ("vel", "command per speed error")):
         for gain in ("kp", "ki", "kd", "tf"):
-            g.add_argument(f"--{loop}-{gain}", dest=f"{loop}_{gain}", type=float,
-                           help=f"{'position' if loop == 'pos' else 'velocity'} loop {gain} "
-                           f"({unit})" if gain != "tf" else "derivative filter time [s]")  # fmt: skip
+            g.add_argument(
+                f"--{loop}-{gain}",
+                dest=f"{loop}_{gain}",
+                type=float,
+                help=f"{'position' if loop == 'pos' else 'velocity'} loop {gain} ({unit})"
+                if gain != "tf"
+                else "derivative filter time [s]",
+            )
     g.add_argument("--fir-taps", help="FIR prefilter taps, comma-separated")
     g.add_argument("--u-limit", type=float, help="symmetric command saturation")
     g.add_argument("--u-min", type=float)
@@ -237,5 +257,3 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())
-
-_ = math  # keep the import for inf in help texts of future options

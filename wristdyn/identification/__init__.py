@@ -25,8 +25,8 @@ from wristdyn.identification.controller import (
     controller_from_mapping,
     controller_from_toml,
 )
-from wristdyn.identification.idim import fit_idim
 from wristdyn.identification.identify import METHODS, RESULT_FILE, identify, write_results
+from wristdyn.identification.idim import fit_idim
 from wristdyn.identification.least_squares import levenberg_marquardt
 from wristdyn.identification.loop import LoopSimulator
 from wristdyn.identification.models import (

@@ -51,7 +51,7 @@ from wristdyn.identification.problem import (
 from wristdyn.identification.result import Comparison, IdentificationResult
 from wristdyn.trace import Trace
 
-FloatArray = NDArray[np.float64]
+FloatArray = NDArray[np.floating[Any]]
 
 #: channels fitted by default
 DEFAULT_CHANNELS = ("position", "input")
@@ -77,9 +77,7 @@ def _out_slices(model: IdentificationModel) -> dict[str, slice]:
     }
 
 
-def simulate_closed_loop(
-    sim: LoopSimulator, trace: Trace, p: FloatArray
-) -> dict[str, FloatArray]:
+def simulate_closed_loop(sim: LoopSimulator, trace: Trace, p: FloatArray) -> dict[str, FloatArray]:
     """Simulate the loop of ``sim`` from the trace's reference (and load) with full
     parameter vector p [SI]; returns position, velocity, input as (N, k) arrays [SI]."""
     ref, load = _inputs(trace, sim.model)
@@ -172,8 +170,9 @@ def fit_closed_loop(
         check_units(validate, model, ["position", "input", "reference", "load"])
         check_sampling(validate, controller.ts, "controller")
     split = split_parameters(model, free, initial, fixed, bounds)
-    sim = LoopSimulator(model, controller.ts, controller, free=split.free, n_sub=n_sub,
-                        compile=compile)  # fmt: skip
+    sim = LoopSimulator(
+        model, controller.ts, controller, free=split.free, n_sub=n_sub, compile=compile
+    )
     ref, load = _inputs(trace, model)
     x0 = _x0(trace, model)
     slices = _out_slices(model)
@@ -195,9 +194,14 @@ def fit_closed_loop(
 
     label = f"{method} {model.name}"
     res = levenberg_marquardt(
-        residual, split.theta0, split.lower, split.upper, max_iter=max_iter,
-        progress=progress, label=label,
-    )  # fmt: skip
+        residual,
+        split.theta0,
+        split.lower,
+        split.upper,
+        max_iter=max_iter,
+        progress=progress,
+        label=label,
+    )
     iterations = res.iterations
     passes = 1
     if reweight:
@@ -209,9 +213,14 @@ def fit_closed_loop(
             offset += n_k * width
             scales[c] = reweighted_scale(channel_scale(rc), scales[c])
         res = levenberg_marquardt(
-            residual, res.theta, split.lower, split.upper, max_iter=max_iter,
-            progress=progress, label=f"{label} (reweighted)",
-        )  # fmt: skip
+            residual,
+            res.theta,
+            split.lower,
+            split.upper,
+            max_iter=max_iter,
+            progress=progress,
+            label=f"{label} (reweighted)",
+        )
         iterations += res.iterations
         passes = 2
     cov, s2 = gauss_newton_covariance(res.residual, res.jacobian)

@@ -51,6 +51,8 @@ from numpy.typing import NDArray
 from wristdyn.exceptions import SpecError
 from wristdyn.params import require_nonnegative, require_positive
 
+FloatArray = NDArray[np.floating[Any]]
+
 
 @dataclass(frozen=True)
 class PIDGains:
@@ -212,7 +214,7 @@ class CascadeController:
         """True without a position loop: the reference is a velocity [rad/s or m/s]."""
         return self.position is None
 
-    def init_state(self, r0: float, y0: float) -> NDArray[np.float64]:
+    def init_state(self, r0: float, y0: float) -> FloatArray:
         """At rest: history filled with y0 [position unit], integrators zero, previous
         errors set so the first derivative term is zero.
 

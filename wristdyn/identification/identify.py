@@ -91,8 +91,10 @@ def identify(
         raise SpecError(f"unknown method {method!r}; choices: {', '.join(METHODS)}")
     tr = _as_trace(trace, channels, scales, units)
     val = None if validate is None else _as_trace(validate, channels, scales, units)
-    mdl = model if isinstance(model, IdentificationModel) else make_model(
-        model, friction, **dict(model_options or {})
+    mdl = (
+        model
+        if isinstance(model, IdentificationModel)
+        else make_model(model, friction, **dict(model_options or {}))
     )
     opts = dict(options or {})
     common: dict[str, Any] = {"free": free, "initial": initial, "fixed": fixed, "validate": val}
@@ -143,9 +145,10 @@ def write_results(
 
             if result.fit is not None:
                 comparison_figure(
-                    result.fit, f"{result.method} {result.model}: fit ({result.fit.source})",
+                    result.fit,
+                    f"{result.method} {result.model}: fit ({result.fit.source})",
                     tmp / "fit.png",
-                )  # fmt: skip
+                )
                 names.append("fit.png")
             if result.validation is not None:
                 comparison_figure(

@@ -42,7 +42,6 @@ from typing import Any, TextIO
 
 import casadi as ca
 import numpy as np
-import scipy.signal as sig
 from numpy.typing import NDArray
 
 from wristdyn.exceptions import SpecError
@@ -65,7 +64,7 @@ from wristdyn.identification.problem import (
 from wristdyn.identification.result import Comparison, IdentificationResult, relative_error
 from wristdyn.trace import Trace
 
-FloatArray = NDArray[np.float64]
+FloatArray = NDArray[np.floating[Any]]
 
 
 def derivatives(q: FloatArray, ts: float) -> tuple[FloatArray, FloatArray]:
@@ -85,9 +84,7 @@ def default_decimation(fs: float, position_cutoff: float) -> int:
     return max(1, math.floor(0.8 * (fs / 2) / position_cutoff))
 
 
-def parallel_decimate(
-    x: FloatArray, nd: int, ts: float, order: int, trim: int
-) -> FloatArray:
+def parallel_decimate(x: FloatArray, nd: int, ts: float, order: int, trim: int) -> FloatArray:
     """Zero-phase low-pass at 0.8·fs/(2·nd) (none for nd = 1), drop ``trim`` samples at
     each end, keep every nd-th sample (axis 0)."""
     y = zero_phase_lowpass(x, ts, 0.8 / (2 * nd * ts), order) if nd > 1 else np.array(x)
@@ -97,9 +94,7 @@ def parallel_decimate(
     return y[trim : n - trim : nd]
 
 
-def _inverse_model(
-    model: DriveModel, split: ParameterSplit
-) -> tuple[ca.Function, int]:
+def _inverse_model(model: DriveModel, split: ParameterSplit) -> tuple[ca.Function, int]:
     """``g(v, a, θ_free) -> (ŷ, ∂ŷ/∂θ_free)`` per sample (SX), ŷ = inertia·a + r(v)."""
     v = ca.SX.sym("v")
     a = ca.SX.sym("a")
@@ -195,7 +190,7 @@ def fit_idim(
             y[1:] = 0.5 * (y[1:] + y[:-1])
         return q, qf, v, a, y
 
-    q, _, v, a, y = columns(trace)
+    _, _, v, a, y = columns(trace)
     names = split.full.names
     all_idx = list(range(len(names)))
     fixed_idx = [i for i in all_idx if i not in split.free_index]
@@ -231,9 +226,14 @@ def fit_idim(
             return decim(y) - decim(yh), -decim(jh)
 
         res = levenberg_marquardt(
-            residual, split.theta0, split.lower, split.upper, max_iter=max_iter,
-            progress=progress, label=f"{method} (nonlinear) {model.name}",
-        )  # fmt: skip
+            residual,
+            split.theta0,
+            split.lower,
+            split.upper,
+            max_iter=max_iter,
+            progress=progress,
+            label=f"{method} (nonlinear) {model.name}",
+        )
         theta, resid, jac = res.theta, res.residual, -res.jacobian
         iterations, status = res.iterations, res.status
         y_meas_d = decim(y)
@@ -244,9 +244,12 @@ def fit_idim(
     p_fit = split.full_array(theta)
     t_d = decim(trace.time)
     fit_cmp = Comparison(
-        t_d, {"force": y_meas_d[:, None]}, {"force": yhat_d[:, None]},
-        {"force": model.input_unit}, trace.source,
-    )  # fmt: skip
+        t_d,
+        {"force": y_meas_d[:, None]},
+        {"force": yhat_d[:, None]},
+        {"force": model.input_unit},
+        trace.source,
+    )
     val_cmp = None
     if validate is not None:
         require_channels(validate, ["position", "input"], f"{method} validation")
@@ -263,9 +266,11 @@ def fit_idim(
         yh_d = parallel_decimate(yhat_v, nd, vt, parallel_order, trim_v)
         val_cmp = Comparison(
             parallel_decimate(validate.time, nd, vt, parallel_order, trim_v),
-            {"force": yv_d[:, None]}, {"force": yh_d[:, None]},
-            {"force": model.input_unit}, validate.source,
-        )  # fmt: skip
+            {"force": yv_d[:, None]},
+            {"force": yh_d[:, None]},
+            {"force": model.input_unit},
+            validate.source,
+        )
     col_norm = np.linalg.norm(jac, axis=0)
     raw_cond = float(np.linalg.cond(jac)) if np.all(col_norm > 0) else math.inf
     options: dict[str, Any] = {
@@ -306,6 +311,10 @@ def fit_idim(
         sources=(trace.source,) + (() if validate is None else (validate.source,)),
         fit=fit_cmp,
         validation=val_cmp,
-        extra={"condition_number_raw": raw_cond, "rows": n_r, "columns": n_p,
-               "motion_bandwidth_hz": fc / 10.0 if position_cutoff is None else None},
-    )  # fmt: skip
+        extra={
+            "condition_number_raw": raw_cond,
+            "rows": n_r,
+            "columns": n_p,
+            "motion_bandwidth_hz": fc / 10.0 if position_cutoff is None else None,
+        },
+    )

@@ -21,14 +21,14 @@ import math
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TextIO
+from typing import Any, TextIO
 
 import numpy as np
 from numpy.typing import NDArray
 
 from wristdyn.exceptions import ConvergenceError, WristdynError
 
-FloatArray = NDArray[np.float64]
+FloatArray = NDArray[np.floating[Any]]
 ResidualFn = Callable[[FloatArray], tuple[FloatArray, FloatArray]]
 
 
@@ -86,7 +86,9 @@ def levenberg_marquardt(
     try:
         r, J = fun(theta)
     except WristdynError as exc:
-        raise ConvergenceError(f"{label}: the model cannot be evaluated at the start ({exc})") from exc
+        raise ConvergenceError(
+            f"{label}: the model cannot be evaluated at the start ({exc})"
+        ) from exc
     n_eval = 1
     if not (np.all(np.isfinite(r)) and np.all(np.isfinite(J))):
         raise ConvergenceError(f"{label}: status 'nonfinite_start': residual not finite at θ0")

@@ -44,8 +44,10 @@ from wristdyn.identification.models import IdentificationModel
 #: RK4's stability limit on the negative real axis, h·|λ| ≤ 2.785
 _RK4_LIMIT = 2.785
 
+FloatArray = NDArray[np.floating[Any]]
 
-def substeps_for(model: IdentificationModel, ts: float, p: NDArray[np.float64] | None = None) -> int:
+
+def substeps_for(model: IdentificationModel, ts: float, p: FloatArray | None = None) -> int:
     """Smallest number of RK4 substeps per sample that keeps the fastest mode of the model
     (at rest, :meth:`IdentificationModel.fastest_rate`) inside RK4's stability region with
     a 30 % margin: ``n_sub = ceil(1.3·Ts·|λ|max/2.785)`` (at least 1).
@@ -85,7 +87,7 @@ class LoopSimulator:
     model: IdentificationModel
     ts: float
     controller: CascadeController | None = None
-    mixing: NDArray[np.float64] | None = None
+    mixing: FloatArray | None = None
     free: tuple[str, ...] = ()
     n_sub: int | None = None
     resolution: float = 0.0
@@ -296,9 +298,7 @@ class LoopSimulator:
                 ["x", "xc", "sx", "sc", "ext", "w", "noise", "p", "pf"],
                 ["xn", "xcn", "sxn", "scn", "out", "dout"],
             )
-        return ca.Function(
-            "ident_tick", ins, [xs, xcn, out], in_names, ["xn", "xcn", "out"]
-        )
+        return ca.Function("ident_tick", ins, [xs, xcn, out], in_names, ["xn", "xcn", "out"])
 
     @cached_property
     def _chunk_plain(self) -> Any:
@@ -312,9 +312,7 @@ class LoopSimulator:
 
     # ---- running ----------------------------------------------------------------------
 
-    def initial_controller_state(
-        self, r0: NDArray[np.float64], y0: NDArray[np.float64]
-    ) -> NDArray[np.float64]:
+    def initial_controller_state(self, r0: FloatArray, y0: FloatArray) -> FloatArray:
         """Controller state at rest for first reference r0 and measurement y0 (per joint)."""
         if self.controller is None:
             return np.zeros(0)
@@ -323,7 +321,7 @@ class LoopSimulator:
         )
 
     @staticmethod
-    def _rows(a: Any, k: int, n: int, name: str) -> NDArray[np.float64]:
+    def _rows(a: Any, k: int, n: int, name: str) -> FloatArray:
         """(n, k) array from a (k,) or (k, n) per-sample sequence (None: zeros)."""
         if a is None:
             return np.zeros((n, k))
@@ -336,15 +334,15 @@ class LoopSimulator:
 
     def run(
         self,
-        ext: NDArray[np.float64],
-        x0: NDArray[np.float64],
-        p: NDArray[np.float64],
+        ext: FloatArray,
+        x0: FloatArray,
+        p: FloatArray,
         *,
-        load: NDArray[np.float64] | None = None,
-        noise: NDArray[np.float64] | None = None,
-        xc0: NDArray[np.float64] | None = None,
+        load: FloatArray | None = None,
+        noise: FloatArray | None = None,
+        xc0: FloatArray | None = None,
         sensitivities: bool = False,
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+    ) -> tuple[FloatArray, FloatArray | None]:
         """Simulate K samples.
 
         ext: reference (closed loop, (K,) or (K, n_q)) [position unit] or input (open loop,
@@ -414,7 +412,7 @@ class LoopSimulator:
         dout = dout.reshape(self.n_out, npf, k_total, order="F").transpose(2, 0, 1)
         return out, dout
 
-    def split_out(self, out: NDArray[np.float64]) -> dict[str, NDArray[np.float64]]:
+    def split_out(self, out: FloatArray) -> dict[str, FloatArray]:
         """Named views of an ``out`` array: position, velocity, input, measured."""
         n, nu = self.model.n_q, self.model.n_u
         return {
@@ -426,8 +424,12 @@ class LoopSimulator:
 
 
 def simulate(
-    sim: LoopSimulator, ext: NDArray[np.float64], x0: NDArray[np.float64], p: Sequence[float], **kw: Any
-) -> dict[str, NDArray[np.float64]]:
+    sim: LoopSimulator,
+    ext: FloatArray,
+    x0: FloatArray,
+    p: Sequence[float],
+    **kw: Any,
+) -> dict[str, FloatArray]:
     """Convenience: :meth:`LoopSimulator.run` without sensitivities, split by name."""
     out, _ = sim.run(np.asarray(ext, dtype=float), x0, np.asarray(p, dtype=float), **kw)
     return sim.split_out(out)

@@ -70,6 +70,8 @@ _PRISMATIC_UNITS = {
 
 Kind = Literal["revolute", "prismatic"]
 
+FloatArray = NDArray[np.floating[Any]]
+
 
 def friction_law(variant: str, **values: float) -> FrictionLaw:
     """The friction law of a variant name with some parameter values.
@@ -92,7 +94,7 @@ def friction_law(variant: str, **values: float) -> FrictionLaw:
             f"friction {variant!r} has no parameter(s) {unknown}; "
             f"parameters: {', '.join(cls.parameter_names)}"
         )
-    return cls(**values)  # type: ignore[arg-type]
+    return cls(**values)
 
 
 class IdentificationModel(ABC):
@@ -169,8 +171,8 @@ class IdentificationModel(ABC):
 
     @abstractmethod
     def initial_state(
-        self, q0: Sequence[float] | NDArray[np.float64], v0: Sequence[float] | NDArray[np.float64]
-    ) -> NDArray[np.float64]:
+        self, q0: Sequence[float] | FloatArray, v0: Sequence[float] | FloatArray
+    ) -> FloatArray:
         """A state at positions q0 [rad or m] and velocities v0 [rad/s or m/s], every other
         state at its rest value."""
 
@@ -185,7 +187,7 @@ class IdentificationModel(ABC):
             "ident_ode", [x, u, p, w], [self.rhs(x, u, p, w)], ["x", "u", "p", "w"], ["xdot"]
         )
 
-    def fastest_rate(self, p: NDArray[np.float64] | None = None) -> float:
+    def fastest_rate(self, p: FloatArray | None = None) -> float:
         """Largest |eigenvalue| of ∂f/∂x at rest at the home position [1/s], with zero input
         and load: the rate an explicit integrator must resolve (smooth friction included)."""
         pv = self.parameters().array if p is None else np.asarray(p, dtype=float)
@@ -316,8 +318,8 @@ class DriveModel(IdentificationModel):
         return ca.vertcat(*parts)
 
     def initial_state(
-        self, q0: Sequence[float] | NDArray[np.float64], v0: Sequence[float] | NDArray[np.float64]
-    ) -> NDArray[np.float64]:
+        self, q0: Sequence[float] | FloatArray, v0: Sequence[float] | FloatArray
+    ) -> FloatArray:
         q = float(np.asarray(q0, dtype=float).reshape(-1)[0])
         v = float(np.asarray(v0, dtype=float).reshape(-1)[0])
         return np.array([q, v, 0.0]) if self.is_lugre else np.array([q, v])
@@ -408,8 +410,8 @@ class PlantModel(IdentificationModel):
         return self.plant.xdot_expr(x, u, p, terms)
 
     def initial_state(
-        self, q0: Sequence[float] | NDArray[np.float64], v0: Sequence[float] | NDArray[np.float64]
-    ) -> NDArray[np.float64]:
+        self, q0: Sequence[float] | FloatArray, v0: Sequence[float] | FloatArray
+    ) -> FloatArray:
         x = self.plant.initial_state(np.asarray(q0, dtype=float).reshape(-1))
         v = np.asarray(v0, dtype=float).reshape(-1)
         n, m = self.n_q, self.n_u
@@ -417,7 +419,7 @@ class PlantModel(IdentificationModel):
         x[2 * n + m : 2 * n + 2 * m] = self.plant.drive.motor_speed_for_joint_speed(v)
         return x
 
-    def antagonistic_mixing(self) -> NDArray[np.float64]:
+    def antagonistic_mixing(self) -> FloatArray:
         """Map joint commands to motor voltages: +1 for tendon ``<joint>+``, −1 for
         ``<joint>-`` (m × n) [1], the pairing the rigs' calibration uses."""
         mix = np.zeros((self.n_u, self.n_q))
@@ -444,6 +446,4 @@ def make_model(name: str, friction: str = "coulomb-viscous", **kwargs: Any) -> I
         return DriveModel(friction_law(friction, **kwargs), inertia, kind, eps)
     if name in RIGS:
         return PlantModel(name, **kwargs)
-    raise SpecError(
-        f"unknown model {name!r}; choices: drive, prismatic-drive, {', '.join(RIGS)}"
-    )
+    raise SpecError(f"unknown model {name!r}; choices: drive, prismatic-drive, {', '.join(RIGS)}")

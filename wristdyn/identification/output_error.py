@@ -54,7 +54,7 @@ from wristdyn.identification.problem import (
 from wristdyn.identification.result import Comparison, IdentificationResult
 from wristdyn.trace import Trace
 
-FloatArray = NDArray[np.float64]
+FloatArray = NDArray[np.floating[Any]]
 
 
 def _rk4_sample(model: IdentificationModel, ts: float, n_sub: int) -> ca.Function:
@@ -115,23 +115,43 @@ def _fit_single_shooting(
         return np.concatenate(rs), np.vstack(js)
 
     label = f"output-error (single shooting) {model.name}"
-    res = levenberg_marquardt(residual, split.theta0, split.lower, split.upper,
-                              max_iter=max_iter, progress=progress, label=label)  # fmt: skip
+    res = levenberg_marquardt(
+        residual,
+        split.theta0,
+        split.lower,
+        split.upper,
+        max_iter=max_iter,
+        progress=progress,
+        label=label,
+    )
     iters = res.iterations
     if reweight:
         off = 0
         for c in meas:
             k = meas[c].size
-            scales[c] = reweighted_scale(channel_scale(res.residual[off : off + k] * scales[c]),
-                                         scales[c])  # fmt: skip
+            scales[c] = reweighted_scale(
+                channel_scale(res.residual[off : off + k] * scales[c]), scales[c]
+            )
             off += k
-        res = levenberg_marquardt(residual, res.theta, split.lower, split.upper,
-                                  max_iter=max_iter, progress=progress,
-                                  label=f"{label} (reweighted)")  # fmt: skip
+        res = levenberg_marquardt(
+            residual,
+            res.theta,
+            split.lower,
+            split.upper,
+            max_iter=max_iter,
+            progress=progress,
+            label=f"{label} (reweighted)",
+        )
         iters += res.iterations
     out, _ = sim.run(u, x0, split.full_array(res.theta), load=load)
-    return {"res": res, "iterations": iters, "scales": scales, "y": out[:, : 2 * n],
-            "meas": meas, "x0": x0}  # fmt: skip
+    return {
+        "res": res,
+        "iterations": iters,
+        "scales": scales,
+        "y": out[:, : 2 * n],
+        "meas": meas,
+        "x0": x0,
+    }
 
 
 def fit_output_error(
@@ -189,8 +209,9 @@ def fit_output_error(
         channels = ("position", "velocity") if "velocity" in trace else ("position",)
     bad = sorted(set(channels) - {"position", "velocity"})
     if bad or "position" not in channels:
-        raise SpecError(f"{method}: channels must be 'position' and optionally 'velocity', "
-                        f"got {list(channels)}")  # fmt: skip
+        raise SpecError(
+            f"{method}: channels must be 'position' and optionally 'velocity', got {list(channels)}"
+        )
     require_channels(trace, ["position", "input", *channels], method)
     check_units(trace, model, ["position", "input", "velocity", "load"])
     if hessian not in ("gauss-newton", "exact"):
@@ -208,9 +229,18 @@ def fit_output_error(
         shooting = "single" if isinstance(model, PlantModel) else "multiple"
     if shooting == "single":
         return _single_result(
-            trace, model, split, channels, n_sub_v, reweight, max_iter, progress, validate,
-            speed_cutoff, t_start,
-        )  # fmt: skip
+            trace,
+            model,
+            split,
+            channels,
+            n_sub_v,
+            reweight,
+            max_iter,
+            progress,
+            validate,
+            speed_cutoff,
+            t_start,
+        )
     step = _rk4_sample(model, ts, n_sub_v)
     solver_log = io.StringIO()
 
@@ -235,8 +265,10 @@ def fit_output_error(
         if "velocity" in channels:
             meas["velocity"] = channel_matrix(tr, "velocity", model.n_q)
         u = channel_matrix(tr, "input", model.n_u)[:used]
-        w = channel_matrix(tr, "load", model.n_q)[:used] if "load" in tr else np.zeros(
-            (used, model.n_q)
+        w = (
+            channel_matrix(tr, "load", model.n_q)[:used]
+            if "load" in tr
+            else np.zeros((used, model.n_q))
         )
         sc = dict(scales) if scales is not None else {c: channel_scale(meas[c]) for c in meas}
         acc = step.mapaccum("oe_interval", interval, 1)
@@ -323,7 +355,7 @@ def fit_output_error(
         s_opt = zs[npf:].reshape(nx, n_int, order="F") * x_scale[:, None]
         # residual and Jacobians at the optimum, for the covariance
         jac_fn = ca.Function("oe_jac", [z], [r, ca.jacobian(r, z), g, ca.jacobian(g, z)])
-        r_v, j_v, g_v, c_v = (np.array(a) for a in jac_fn(zs))
+        r_v, j_v, _, c_v = (np.array(a) for a in jac_fn(zs))
         y_fn = ca.Function("oe_y", [z], [y_sim])
         y_opt = np.array(y_fn(zs)).T
         return {
@@ -473,8 +505,7 @@ def _single_result(
     from wristdyn.identification.least_squares import gauss_newton_covariance
 
     n = model.n_q
-    sol = _fit_single_shooting(trace, model, split, channels, n_sub, reweight, max_iter,
-                               progress)  # fmt: skip
+    sol = _fit_single_shooting(trace, model, split, channels, n_sub, reweight, max_iter, progress)
     res = sol["res"]
     cov, s2 = gauss_newton_covariance(res.residual, res.jacobian)
 
@@ -486,10 +517,12 @@ def _single_result(
             fc = speed_cutoff if speed_cutoff is not None else default_position_cutoff(q, tr.dt)
             v = speed_estimate(q, tr.dt, fc)
         return Comparison(
-            tr.time, {"position": q, "velocity": v},
+            tr.time,
+            {"position": q, "velocity": v},
             {"position": y[:, :n], "velocity": y[:, n : 2 * n]},
-            {"position": model.position_unit, "velocity": model.velocity_unit}, tr.source,
-        )  # fmt: skip
+            {"position": model.position_unit, "velocity": model.velocity_unit},
+            tr.source,
+        )
 
     fit_cmp = comparison(trace, sol["y"])
     val_cmp = None
@@ -499,9 +532,12 @@ def _single_result(
         vsim = LoopSimulator(model, validate.dt, None, n_sub=n_sub)
         vq = channel_matrix(validate, "position", n)
         vload = channel_matrix(validate, "load", n) if "load" in validate else None
-        vout, _ = vsim.run(channel_matrix(validate, "input", model.n_u),
-                           model.initial_state(vq[0], np.zeros(n)),
-                           split.full_array(res.theta), load=vload)  # fmt: skip
+        vout, _ = vsim.run(
+            channel_matrix(validate, "input", model.n_u),
+            model.initial_state(vq[0], np.zeros(n)),
+            split.full_array(res.theta),
+            load=vload,
+        )
         val_cmp = comparison(validate, vout[:, : 2 * n])
     options: dict[str, Any] = {
         "shooting": "single",

@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.signal as sig
@@ -28,7 +29,7 @@ from wristdyn.identification.models import IdentificationModel
 from wristdyn.params import NamedVector
 from wristdyn.trace import Trace
 
-FloatArray = NDArray[np.float64]
+FloatArray = NDArray[np.floating[Any]]
 
 #: smallest value of a strictly positive parameter in a fit [SI]
 POSITIVE_FLOOR = 1e-12
@@ -78,8 +79,7 @@ def check_sampling(trace: Trace, ts: float, what: str) -> None:
     """Raise :class:`TraceError` if the trace's sample time is not ``ts`` [s] (1e-6 rel.)."""
     if not math.isclose(trace.dt, ts, rel_tol=1e-6):
         raise TraceError(
-            f"trace {trace.source!r} is sampled at dt = {trace.dt:.9g} s, the {what} at "
-            f"{ts:.9g} s"
+            f"trace {trace.source!r} is sampled at dt = {trace.dt:.9g} s, the {what} at {ts:.9g} s"
         )
 
 

@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from wristdyn.params import NamedVector
 
-FloatArray = NDArray[np.float64]
+FloatArray = NDArray[np.floating[Any]]
 
 
 def relative_error(measured: Any, model: Any) -> float:

@@ -39,7 +39,7 @@ from wristdyn.identification.models import (
 from wristdyn.params import require_nonnegative, require_positive
 from wristdyn.trace import Trace
 
-FloatArray = NDArray[np.float64]
+FloatArray = NDArray[np.floating[Any]]
 
 
 def bang_bang_reference(
@@ -66,7 +66,10 @@ def bang_bang_reference(
     Returns ``(t [s], r [rad or m])`` with K = round(duration/ts) samples.
     """
     require_positive(
-        "bang_bang_reference", duration=duration, ts=ts, amplitude=amplitude,
+        "bang_bang_reference",
+        duration=duration,
+        ts=ts,
+        amplitude=amplitude,
         acceleration=acceleration,
     )
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
@@ -202,10 +205,21 @@ def closed_loop_trace(
     ref = np.asarray(reference, dtype=float)
     q0 = ref[0].reshape(-1) if ref.ndim == 2 else ref[:1]
     sig, _ = _simulate(
-        model, pv, ref, ts, controller,
-        position_noise=position_noise, resolution=resolution, force_noise=force_noise,
-        load=load, seed=seed, n_sub=n_sub, q0=q0, mixing=mixing, compile=compile,
-    )  # fmt: skip
+        model,
+        pv,
+        ref,
+        ts,
+        controller,
+        position_noise=position_noise,
+        resolution=resolution,
+        force_noise=force_noise,
+        load=load,
+        seed=seed,
+        n_sub=n_sub,
+        q0=q0,
+        mixing=mixing,
+        compile=compile,
+    )
     meta = {
         "controller": controller.to_dict(),
         "position_noise": position_noise,
@@ -236,10 +250,21 @@ def open_loop_trace(
     :func:`closed_loop_trace`."""
     pv = model.parameters().array if p is None else np.asarray(p, dtype=float)
     sig, _ = _simulate(
-        model, pv, np.asarray(inputs, dtype=float), ts, None,
-        position_noise=position_noise, resolution=resolution, force_noise=0.0,
-        load=load, seed=seed, n_sub=n_sub, q0=q0, mixing=None, compile=compile,
-    )  # fmt: skip
+        model,
+        pv,
+        np.asarray(inputs, dtype=float),
+        ts,
+        None,
+        position_noise=position_noise,
+        resolution=resolution,
+        force_noise=0.0,
+        load=load,
+        seed=seed,
+        n_sub=n_sub,
+        q0=q0,
+        mixing=None,
+        compile=compile,
+    )
     meta = {"position_noise": position_noise, "resolution": resolution, "seed": seed}
     src = f"simulated: open-loop {model.name}, {len(inputs)} samples"
     return _trace(model, pv, sig, ts, None, load, src, meta)
