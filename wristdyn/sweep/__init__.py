@@ -7,8 +7,8 @@ runs (:mod:`wristdyn.sweep.plan`); each chunk of runs is one task that makes one
 batch call (:mod:`wristdyn.sweep.scenario`); finished chunks are Parquet partitions
 written atomically, and a rerun skips them (:mod:`wristdyn.sweep.store`).
 
->>> result = run_sweep("studies/specs/wrist_slack.toml", "results/sweeps/wrist_slack")
->>> table = read_results("results/sweeps/wrist_slack")      # a pyarrow Table
+>>> result = run_sweep("studies/specs/wrist_design.toml", "results/sweeps/wrist_design")
+>>> table = read_results("results/sweeps/wrist_design")     # a pyarrow Table
 
 Command line: ``wristdyn sweep SPEC.toml --out DIR [--scheduler ADDRESS] [--workers N]``.
 """
