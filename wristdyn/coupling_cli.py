@@ -62,6 +62,7 @@ def run_cli(args: argparse.Namespace) -> int:
         loop_width_matrix,
         markdown_pair_table,
         pair_table,
+        perturbation_spreads,
         summary_columns,
     )
     from wristdyn.exceptions import ParameterError
@@ -120,5 +121,6 @@ def run_cli(args: argparse.Namespace) -> int:
         print(markdown_pair_table(rows, fmt=".4g", unit="deg"))
     if inertial is not None:
         print()
-        print(inertial_verdict(inertial, closed, st.slack).text())
+        spreads = None if closed is None else perturbation_spreads(rig, drive, closed, st)
+        print(inertial_verdict(inertial, closed, st.slack, spreads).text())
     return 0
