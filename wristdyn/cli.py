@@ -8,6 +8,10 @@ Subcommands:
   calibrate                  the wrist's 10 V no-load joint speeds vs thesis 5.7
   view RIG [--trace FILE] [--html FILE]
                              Meshcat viewer with tendons (tension colour, slack)
+  identify TRACE --method {idim-ls,output-error,closed-loop} --out DIR
+                             friction identification from a trace file
+  coupling RIG               cross-coupling tables (inertial, transmission, closed loop)
+  sweep SPEC.toml --out DIR  parameter sweeps / Monte Carlo on Dask, resumable
   study NAME|all [--out DIR] [--short]
                              thesis reproduction and analysis studies (studies/*.py)
 """
@@ -104,9 +108,13 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--out", default="results", help="results folder (default: results)")
     st.add_argument("--short", action="store_true", help="short mode (CI)")
     st.set_defaults(func=_cmd_study)
+    from wristdyn.coupling_cli import add_parser as add_coupling
+    from wristdyn.identify_cli import add_parser as add_identify
+    from wristdyn.sweep_cli import add_parser as add_sweep
     from wristdyn.view_cli import add_parser as add_view
 
-    add_view(sub)
+    for add in (add_view, add_identify, add_coupling, add_sweep):
+        add(sub)
     return p
 
 
