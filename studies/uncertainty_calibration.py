@@ -259,7 +259,7 @@ def _plots(plt: Any, out: Path, results: Any, normalised: dict[str, Any]) -> Non
     fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.2), squeeze=False)
     x = np.linspace(-4, 4, 200)
     for ax, (label, z) in zip(axes[0], normalised.items(), strict=True):
-        ax.hist(z, bins=15, density=True, alpha=0.6, label="(est − mean)/σ")
+        ax.hist(z, bins=np.linspace(-4, 4, 33), density=True, alpha=0.6, label="(est − mean)/σ")
         ax.plot(x, np.exp(-0.5 * x**2) / math.sqrt(2 * math.pi), "k-", label="N(0, 1)")
         ax.set_title(label, fontsize=9)
         ax.set_xlabel("normalised error [1]")
