@@ -46,7 +46,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--step-deg", type=float, default=45.0, help="closed-loop step [deg]")
     p.add_argument("--sine-deg", type=float, default=10.0, help="closed-loop sine amplitude [deg]")
     p.add_argument("--sine-omega", type=float, default=1.0, help="closed-loop sine ω [rad/s]")
-    p.add_argument("--percent", action="store_true", help="print % instead of deg/deg")
+    p.add_argument("--percent", action="store_true", help="print %% instead of deg/deg")
     p.set_defaults(func=run_cli)
     return p
 
