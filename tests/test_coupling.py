@@ -359,3 +359,25 @@ def test_closed_loop_measures_on_a_known_motion() -> None:
         j = ind.joint_index(joint)
         assert ind.R[t_idx, j] == drive.coupling.R[t_idx, j]
         assert np.count_nonzero(ind.R[t_idx]) == 1
+
+
+def test_cli_prints_the_routing_ratio(capsys: pytest.CaptureFixture[str]) -> None:
+    """``wristdyn coupling spherical_wrist_3dof`` (inertial + transmission) prints the
+    locked-motor Y → Z ratio −a_Y/r_Z of the rig's radii, and its help renders."""
+    import argparse
+
+    from wristdyn import coupling_cli
+
+    parser = argparse.ArgumentParser(prog="wristdyn")
+    sub = parser.add_subparsers(dest="command", required=True)
+    coupling_cli.add_parser(sub)
+    with pytest.raises(SystemExit):
+        parser.parse_args(["coupling", "--help"])
+    args = parser.parse_args(["coupling", "spherical_wrist_3dof", "--grid", "3"])
+    assert args.func(args) == 0
+    text = capsys.readouterr().out
+    p = SphericalWrist3Dof()
+    trans = text[text.index("## transmission") :]
+    row = next(line for line in trans.splitlines() if line.startswith("| Y → Z |"))
+    assert f"{-p.idler_radius / p.joint_pulley_radius:.4f}" in row
+    assert "Verdict on thesis 5.5" in text
