@@ -65,6 +65,41 @@ def _quantise(y: Any, resolution: float) -> Any:
     return resolution * ca.floor(y / resolution + 0.5)
 
 
+#: chunk Functions already built in this process, by structure (see LoopSimulator._key)
+_FUNCTIONS: dict[tuple[Any, ...], Any] = {}
+
+
+class _Buffered:
+    """A Function evaluated on numpy arrays bound once through ``Function.buffer()``
+    (empty inputs and outputs allowed, unlike :class:`wristdyn.codegen.BufferedCall`):
+    converting CasADi DM results to numpy costs more than the compiled run itself."""
+
+    def __init__(self, f: Any) -> None:
+        self.function = f
+        self._buf, self._trigger = f.buffer()
+        self.inputs = [np.zeros(max(int(f.nnz_in(i)), 1)) for i in range(f.n_in())]
+        self.outputs = [np.zeros(max(int(f.nnz_out(i)), 1)) for i in range(f.n_out())]
+        for i, a in enumerate(self.inputs):
+            self._buf.set_arg(i, a.data)
+        for i, a in enumerate(self.outputs):
+            self._buf.set_res(i, a.data)
+        self._nnz_in = [int(f.nnz_in(i)) for i in range(f.n_in())]
+        self._nnz_out = [int(f.nnz_out(i)) for i in range(f.n_out())]
+
+    def set(self, i: int, value: Any) -> None:
+        """Copy value (column-major nonzeros) into input i."""
+        n = self._nnz_in[i]
+        if n:
+            self.inputs[i][:n] = np.asarray(value, dtype=float).reshape(-1, order="F")
+
+    def out(self, i: int) -> FloatArray:
+        """Output i's nonzeros (a view; copy before the next call)."""
+        return self.outputs[i][: self._nnz_out[i]]
+
+    def __call__(self) -> None:
+        self._trigger()
+
+
 @dataclass(frozen=True, eq=False)
 class LoopSimulator:
     """Fixed-step simulation of a model, open loop or under a :class:`CascadeController`.
@@ -80,8 +115,9 @@ class LoopSimulator:
         (generation only; 0: none)
     chunk: samples per compiled mapaccum call
     compile: compile the chunk functions with :func:`wristdyn.codegen.compile_function`
-    flags: compiler optimisation flags (``-O1`` compiles the wrist's sensitivity code about
-        twice as fast as ``-O3``; the library is cached on disk either way)
+    flags: compiler optimisation flags; default ``-O3`` for a drive, ``-O1`` for a rig
+        plant (compiles the wrist's sensitivity code about twice as fast as ``-O3``; the
+        library is cached on disk either way)
     """
 
     model: IdentificationModel
@@ -93,7 +129,7 @@ class LoopSimulator:
     resolution: float = 0.0
     chunk: int = 1000
     compile: bool = True
-    flags: tuple[str, ...] = ("-O1",)
+    flags: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         if self.ts <= 0 or not math.isfinite(self.ts):
@@ -124,6 +160,11 @@ class LoopSimulator:
                 f"got {mix.shape}"
             )
         object.__setattr__(self, "mixing", mix)
+        if self.flags is None:
+            from wristdyn.identification.models import PlantModel
+
+            fl = ("-O1",) if isinstance(self.model, PlantModel) else ("-O3",)
+            object.__setattr__(self, "flags", fl)
 
     # ---- sizes ------------------------------------------------------------------------
 
@@ -300,15 +341,64 @@ class LoopSimulator:
             )
         return ca.Function("ident_tick", ins, [xs, xcn, out], in_names, ["xn", "xcn", "out"])
 
-    @cached_property
-    def _chunk_plain(self) -> Any:
-        f = self._tick(False).mapaccum("ident_run", self.chunk, 2)
-        return compile_function(f, flags=self.flags) if self.compile else f
+    def _chunk(self, sens: bool) -> Any:
+        """The chunk Function: ``chunk`` ticks by mapaccum, returning only the final
+        accumulated states (and every sample's outputs), parameters given once."""
+        tick = self._tick(sens)
+        n_acc = 4 if sens else 2
+        acc = tick.mapaccum("ident_acc_s" if sens else "ident_acc", self.chunk, n_acc)
+        L = self.chunk
+        ins = [ca.MX.sym(tick.name_in(i), tick.sparsity_in(i)) for i in range(tick.n_in())]
+        args = list(ins[:n_acc])
+        for i in range(n_acc, tick.n_in()):
+            name = tick.name_in(i)
+            if name in ("p", "pf"):
+                args.append(ca.repmat(ins[i], 1, L))
+            else:
+                ins[i] = ca.MX.sym(name, tick.size1_in(i), L)
+                args.append(ins[i])
+        res = acc(*args)
+        outs = [ca.densify(r[:, -1]) for r in res[:n_acc]] + [ca.densify(r) for r in res[n_acc:]]
+        f = ca.Function(
+            "ident_run_s" if sens else "ident_run",
+            ins,
+            outs,
+            [tick.name_in(i) for i in range(tick.n_in())],
+            [tick.name_out(i) for i in range(tick.n_out())],
+        )
+        return compile_function(f, flags=tuple(self.flags or ())) if self.compile else f
+
+    def _key(self, sens: bool) -> tuple[Any, ...]:
+        mix = np.asarray(self.mixing, dtype=float)
+        return (
+            self.model.structure_key(),
+            repr(self.controller),
+            self.ts,
+            self.free,
+            self.n_sub,
+            self.resolution,
+            self.chunk,
+            self.compile,
+            self.flags,
+            mix.shape,
+            mix.tobytes(),
+            sens,
+        )
+
+    def _cached_chunk(self, sens: bool) -> Any:
+        key = self._key(sens)
+        f = _FUNCTIONS.get(key)
+        if f is None:
+            f = _FUNCTIONS[key] = self._chunk(sens)
+        return f
 
     @cached_property
-    def _chunk_sens(self) -> Any:
-        f = self._tick(True).mapaccum("ident_run_s", self.chunk, 4)
-        return compile_function(f, flags=self.flags) if self.compile else f
+    def _chunk_plain(self) -> _Buffered:
+        return _Buffered(self._cached_chunk(False))
+
+    @cached_property
+    def _chunk_sens(self) -> _Buffered:
+        return _Buffered(self._cached_chunk(True))
 
     # ---- running ----------------------------------------------------------------------
 
@@ -366,7 +456,7 @@ class LoopSimulator:
         nz = self._rows(noise, k_total, m.n_q, "noise")
         p = np.asarray(p, dtype=float).reshape(-1)
         pf = p[self._free_index()]
-        x = np.asarray(x0, dtype=float).reshape(-1)
+        x: Any = np.asarray(x0, dtype=float).reshape(-1)
         if xc0 is None:
             y0 = np.asarray(
                 ca.evalf(_quantise(ca.DM(x[: m.n_q] + nz[:, 0]), self.resolution))
@@ -384,19 +474,24 @@ class LoopSimulator:
         outs = []
         douts = []
         npf = self.n_free
-        sx = np.zeros(m.nx * npf)
-        sc = np.zeros(self.nc * npf)
+        sx: Any = np.zeros(m.nx * npf)
+        sc: Any = np.zeros(self.nc * npf)
         for c in range(n_chunks):
             sl = slice(c * L, (c + 1) * L)
+            call = self._chunk_sens if sensitivities else self._chunk_plain
+            vals = [x, xc, sx, sc] if sensitivities else [x, xc]
+            vals += [e[:, sl], w[:, sl], nz[:, sl], p, pf]
+            for i, val in enumerate(vals):
+                call.set(i, val)
+            call()
+            res = [call.out(i) for i in range(len(call.outputs))]
             if sensitivities:
-                res = self._chunk_sens(x, xc, sx, sc, e[:, sl], w[:, sl], nz[:, sl], p, pf)
-                xs, xcs, sxs, scs, o, do = (np.array(r) for r in res)
-                sx, sc = sxs[:, -1], scs[:, -1]
-                douts.append(do)
+                x, xc, sx, sc = (res[i].copy() for i in range(4))
+                o = res[4].reshape(self.n_out, L, order="F").copy()
+                douts.append(res[5].reshape(self.n_out * npf, L, order="F").copy())
             else:
-                res = self._chunk_plain(x, xc, e[:, sl], w[:, sl], nz[:, sl], p, pf)
-                xs, xcs, o = (np.array(r) for r in res)
-            x, xc = xs[:, -1], xcs[:, -1]
+                x, xc = res[0].copy(), res[1].copy()
+                o = res[2].reshape(self.n_out, L, order="F").copy()
             outs.append(o)
             if not (np.all(np.isfinite(x)) and np.all(np.isfinite(o))):
                 bad = np.flatnonzero(~np.all(np.isfinite(o), axis=0))

@@ -176,6 +176,11 @@ class IdentificationModel(ABC):
         """A state at positions q0 [rad or m] and velocities v0 [rad/s or m/s], every other
         state at its rest value."""
 
+    @abstractmethod
+    def structure_key(self) -> tuple[Any, ...]:
+        """What the CasADi expressions depend on apart from p (law types, kind, smoothing,
+        rig): models with equal keys build identical Functions."""
+
     @cached_property
     def ode(self) -> ca.Function:
         """``f(x, u, p, w) -> xdot`` as a CasADi SX Function."""
@@ -254,6 +259,16 @@ class DriveModel(IdentificationModel):
     def is_linear(self) -> bool:
         """True if the inverse model is linear in the parameters (IDIM by least squares)."""
         return isinstance(self.friction, LinearFrictionLaw)
+
+    def structure_key(self) -> tuple[Any, ...]:
+        return (
+            "drive",
+            type(self.friction).__name__,
+            repr(self.friction),
+            self.kind,
+            self.eps,
+            self.smooth,
+        )
 
     @property
     def n_q(self) -> int:
@@ -359,6 +374,9 @@ class PlantModel(IdentificationModel):
         self.eps = eps
         self.plant = Plant(load_rig(rig), get_rig(rig).drive_train(), smooth=True, eps=eps)
         self.name = rig
+
+    def structure_key(self) -> tuple[Any, ...]:
+        return ("plant", self.rig, self.eps)
 
     @property
     def n_q(self) -> int:

@@ -432,7 +432,7 @@ def rig_example(
     amplitude: float | None = None,
     acceleration: float | None = None,
     true: Mapping[str, float] | None = None,
-    compile: bool = True,
+    compile: bool = False,
 ) -> Example:
     """A rig plant under a per-joint cascade (:data:`RIG_CONTROLLERS`, antagonistic
     voltage pairs), every joint following its own :func:`bang_bang_reference`.
@@ -442,6 +442,8 @@ def rig_example(
     amplitude [rad], acceleration [rad/s²]: of the references (default
         :data:`RIG_REFERENCES`)
     true: parameter values replacing the nominal ones (the truth) [SI]
+    compile: compile the generating simulation (off by default: one short run of a rig
+        costs less uncompiled than the C compilation of its plant)
     """
     model = PlantModel(rig)
     ctl = RIG_CONTROLLERS[rig]
