@@ -236,12 +236,12 @@ def test_closed_loop_lugre_noise_free():
 
 
 def test_output_error_noise_free_and_noisy(clean, noisy):
-    short = clean.trace.slice(0.0, 3.0)
+    short = clean.trace.slice(0.0, 2.0)
     r = fit_output_error(short, clean.model, initial=_start(clean.true, clean.model.default_free()))
     _assert_rel(r, clean.true, 1e-6)
     assert r.options["shooting"] == "multiple"
     assert r.extra["free_run_max_position_gap"] < 1e-9
-    rn = fit_output_error(noisy.trace.slice(0.0, 4.0), noisy.model)
+    rn = fit_output_error(noisy.trace.slice(0.0, 3.0), noisy.model)
     _assert_3sigma(rn, noisy.true)
 
 

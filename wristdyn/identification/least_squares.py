@@ -7,6 +7,8 @@ D = diag of the largest column norms of J seen so far)::
 
     (JᵀJ + μ·D²) δ = −Jᵀr,      θ⁺ = clip(θ + δ, lower, upper)
 
+(parameters on a bound whose descent direction points out of the box are held for the
+step, so a bound does not stall the iteration),
 accepts the step if the cost decreases (μ ← μ/3), otherwise rejects it (μ ← 4μ), and stops
 when the relative cost decrease, the scaled step and the scaled gradient are all small.
 
@@ -100,15 +102,23 @@ def levenberg_marquardt(
     it = 0
     for it in range(1, max_iter + 1):
         g = J.T @ r
-        if np.max(np.abs(g / d)) <= gtol * max(cost, 1e-300) ** 0.5 * 1.0:
+        g_free = np.where(
+            ((theta <= lo) & (g > 0)) | ((theta >= hi) & (g < 0)), 0.0, g
+        )  # projected gradient
+        if np.max(np.abs(g_free / d)) <= gtol * max(cost, 1e-300) ** 0.5:
             status = "gtol"
             break
         a = J.T @ J
+        # active bounds: a parameter on a bound whose descent direction points outside
+        # is held for this step (the reduced system is solved for the others)
+        active = ((theta <= lo) & (g > 0)) | ((theta >= hi) & (g < 0))
+        act = ~active
         accepted = False
         while not accepted:
-            lhs = a + mu * np.diag(d**2)
+            lhs = a[np.ix_(act, act)] + mu * np.diag(d[act] ** 2)
+            delta = np.zeros(p)
             try:
-                delta = np.linalg.solve(lhs, -g)
+                delta[act] = np.linalg.solve(lhs, -g[act])
             except np.linalg.LinAlgError:
                 mu *= 4.0
                 continue
