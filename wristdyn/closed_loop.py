@@ -36,7 +36,7 @@ from numpy.typing import NDArray
 from wristdyn.control import PID, ButterworthLowpass, DeadZone, ObserverController
 from wristdyn.control.observer import FrictionFeedforward
 from wristdyn.drivetrain import DriveTrain
-from wristdyn.exceptions import ParameterError
+from wristdyn.exceptions import ParameterError, UnknownNameError
 from wristdyn.model import load_rig
 from wristdyn.params import NamedVector
 from wristdyn.plant import Plant
@@ -312,6 +312,26 @@ def rig_plant(name: str, smooth: bool = False, **params: object) -> Plant:
     return Plant(load_rig(name), rig_params.drive_train(), smooth=smooth)
 
 
+def check_reference(plant: Plant, ref: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Raise :class:`ParameterError` if a joint reference leaves the joint's limits.
+
+    plant: the plant (its rig's URDF limits); ref: references [rad], shape (K, n)
+    Returns ref unchanged. The message names the joint, the worst value, the sample and
+    the limits, all in degrees.
+    """
+    lo, hi = plant.rig.lower, plant.rig.upper
+    for j, joint in enumerate(plant.joint_names):
+        col = ref[:, j]
+        bad = np.flatnonzero((col < lo[j] - 1e-12) | (col > hi[j] + 1e-12))
+        if bad.size:
+            k = int(bad[np.argmax(np.abs(col[bad]))])
+            raise ParameterError(
+                f"reference for joint {joint!r} reaches {np.degrees(col[k]):.2f} deg at sample "
+                f"{k}, outside its limits [{np.degrees(lo[j]):.1f}, {np.degrees(hi[j]):.1f}] deg"
+            )
+    return ref
+
+
 def step_reference(
     plant: Plant, amplitude: dict[str, float], duration: float, ts: float = 1e-3
 ) -> NDArray[np.float64]:
@@ -319,8 +339,8 @@ def step_reference(
     k = round(duration / ts)
     ref = np.zeros((k, plant.n))
     for joint, a in amplitude.items():
-        ref[:, plant.joint_names.index(joint)] = a
-    return ref
+        ref[:, _joint_index(plant, joint)] = a
+    return check_reference(plant, ref)
 
 
 def sine_reference(
@@ -331,7 +351,15 @@ def sine_reference(
     t = np.arange(k) * ts
     ref = np.zeros((k, plant.n))
     for joint, a in amplitude.items():
-        ref[:, plant.joint_names.index(joint)] = a * np.sin(omega * t)
+        ref[:, _joint_index(plant, joint)] = a * np.sin(omega * t)
     if not math.isfinite(float(np.max(np.abs(ref)))):
         raise ParameterError("sine_reference: non-finite amplitude")
-    return ref
+    return check_reference(plant, ref)
+
+
+def _joint_index(plant: Plant, joint: str) -> int:
+    if joint not in plant.joint_names:
+        raise UnknownNameError(
+            f"unknown joint {joint!r}; the rig's joints: {', '.join(plant.joint_names)}"
+        )
+    return plant.joint_names.index(joint)
