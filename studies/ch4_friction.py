@@ -29,7 +29,6 @@ Run alone: ``python studies/ch4_friction.py --out results [--short]``.
 
 from __future__ import annotations
 
-import argparse
 import math
 import time
 from pathlib import Path
@@ -447,10 +446,6 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
 
 
 if __name__ == "__main__":
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--out", default="results")
-    ap.add_argument("--short", action="store_true")
-    a = ap.parse_args()
-    from wristdyn.study import run_study
+    from wristdyn.study import study_main
 
-    run_study(Path(__file__).stem, Path(a.out), a.short)
+    study_main(__file__, __doc__)

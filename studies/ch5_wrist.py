@@ -13,7 +13,6 @@ Run alone: ``python studies/ch5_wrist.py --out results [--short]`` or
 
 from __future__ import annotations
 
-import argparse
 import math
 import time
 from dataclasses import dataclass
@@ -755,10 +754,6 @@ def _plot_y_saturation(
 
 
 if __name__ == "__main__":
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--out", default="results")
-    ap.add_argument("--short", action="store_true")
-    a = ap.parse_args()
-    from wristdyn.study import run_study
+    from wristdyn.study import study_main
 
-    run_study(Path(__file__).stem, Path(a.out), a.short)
+    study_main(__file__, __doc__)

@@ -9,7 +9,6 @@ Run alone: ``python studies/coupling.py --out results [--short]`` or
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 from pathlib import Path
 from typing import Any
@@ -594,10 +593,6 @@ def _plot_closed_loops_hysteresis(out: Path, closed: ClosedLoopResult, slack: fl
 
 
 if __name__ == "__main__":
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--out", default="results", help="results folder (default: results)")
-    ap.add_argument("--short", action="store_true", help="CI mode: coarse grids, short runs")
-    a = ap.parse_args()
-    from wristdyn.study import run_study
+    from wristdyn.study import study_main
 
-    run_study(Path(__file__).stem, Path(a.out), a.short)
+    study_main(__file__, __doc__)

@@ -14,7 +14,6 @@ full mode: the spec's 4 x 6 x 5 grid on a local Dask cluster of all cores.
 
 from __future__ import annotations
 
-import argparse
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -152,10 +151,6 @@ def _plots(
 
 
 if __name__ == "__main__":
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--out", default="results")
-    ap.add_argument("--short", action="store_true")
-    a = ap.parse_args()
-    from wristdyn.study import run_study
+    from wristdyn.study import study_main
 
-    run_study(Path(__file__).stem, Path(a.out), a.short)
+    study_main(__file__, __doc__)

@@ -27,7 +27,6 @@ serially; full mode: the specs' sample counts on a local Dask cluster of all cor
 
 from __future__ import annotations
 
-import argparse
 import copy
 import math
 import tomllib
@@ -295,10 +294,6 @@ def _plots(plt: Any, out: Path, results: Any, normalised: dict[str, Any]) -> Non
 
 
 if __name__ == "__main__":
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--out", default="results")
-    ap.add_argument("--short", action="store_true")
-    a = ap.parse_args()
-    from wristdyn.study import run_study
+    from wristdyn.study import study_main
 
-    run_study(Path(__file__).stem, Path(a.out), a.short)
+    study_main(__file__, __doc__)

@@ -92,6 +92,20 @@ def run_study(
     return dict(metrics)
 
 
+def study_main(file: str, doc: str | None = None) -> None:
+    """Command line of one study script: ``python studies/<name>.py [--out DIR] [--short]``.
+
+    file: the script's ``__file__``; doc: its docstring (the --help text)
+    """
+    import argparse
+
+    ap = argparse.ArgumentParser(description=(doc or "").split("\n")[0])
+    ap.add_argument("--out", default="results", help="results folder (default: results)")
+    ap.add_argument("--short", action="store_true", help="CI mode: fewer, shorter runs")
+    args = ap.parse_args()
+    run_study(Path(file).stem, Path(args.out), args.short)
+
+
 @dataclass
 class Report:
     """Collects a study's metrics and its ``metric | thesis | wristdyn | note`` rows.
