@@ -76,16 +76,28 @@ def test_report_formats_missing_thesis_values() -> None:
 
 
 def test_references_outside_joint_limits_are_refused() -> None:
-    """Rig 1 travels 0-90 deg (thesis 3.3): a 120 deg step or a ±45 deg sine is refused
-    with the joint, the value and the limits named."""
-    from wristdyn.closed_loop import rig_plant, sine_reference, step_reference
+    """Rig 1 travels 0-90 deg (thesis 3.3): a 120 deg step or a ±45 deg sine is flagged
+    with the joint, the value and the limits named (a warning, an error when strict)."""
+    import warnings
+
+    from wristdyn.closed_loop import (
+        ReferenceLimitWarning,
+        check_reference,
+        rig_plant,
+        sine_reference,
+        step_reference,
+    )
     from wristdyn.exceptions import ParameterError
 
     pl = rig_plant("tendon_rig_1dof")
-    assert step_reference(pl, {"shaft": 0.7}, 0.1).shape == (100, 1)
-    with pytest.raises(ParameterError, match=r"'shaft' reaches 120.00 deg.*\[0.0, 90.0\] deg"):
-        step_reference(pl, {"shaft": 2.0944}, 0.1)
-    with pytest.raises(ParameterError, match=r"'shaft' reaches -45.00 deg"):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert step_reference(pl, {"shaft": 0.7}, 0.1).shape == (100, 1)
+    with pytest.warns(ReferenceLimitWarning, match=r"'shaft' reaches 120.00 deg.*\[0.0, 90.0\]"):
+        ref = step_reference(pl, {"shaft": 2.0944}, 0.1)
+    with pytest.raises(ParameterError, match=r"'shaft' reaches 120.00 deg at sample 0"):
+        check_reference(pl, ref, strict=True)
+    with pytest.warns(ReferenceLimitWarning, match=r"'shaft' reaches -45.00 deg"):
         sine_reference(pl, {"shaft": 0.7854}, 1.0, 10.0)
     with pytest.raises(UnknownNameError, match="the rig's joints: shaft"):
         step_reference(pl, {"X": 0.1}, 0.1)

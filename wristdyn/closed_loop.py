@@ -27,6 +27,7 @@ thesis's printed values in the studies.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import casadi as ca
@@ -312,12 +313,22 @@ def rig_plant(name: str, smooth: bool = False, **params: object) -> Plant:
     return Plant(load_rig(name), rig_params.drive_train(), smooth=smooth)
 
 
-def check_reference(plant: Plant, ref: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Raise :class:`ParameterError` if a joint reference leaves the joint's limits.
+class ReferenceLimitWarning(UserWarning):
+    """A joint reference leaves the joint's limits (the plant has no end stops)."""
+
+
+def check_reference(
+    plant: Plant, ref: NDArray[np.float64], strict: bool = False
+) -> NDArray[np.float64]:
+    """Warn (or with ``strict`` raise :class:`ParameterError`) if a joint reference leaves
+    the joint's URDF limits.
 
     plant: the plant (its rig's URDF limits); ref: references [rad], shape (K, n)
+    strict: raise instead of warning
     Returns ref unchanged. The message names the joint, the worst value, the sample and
-    the limits, all in degrees.
+    the limits, all in degrees. A warning, not an error, by default: analyses (e.g. a
+    sinusoid about home for identification) may deliberately run the model, which has no
+    end stops, beyond the real rig's travel.
     """
     lo, hi = plant.rig.lower, plant.rig.upper
     for j, joint in enumerate(plant.joint_names):
@@ -325,10 +336,13 @@ def check_reference(plant: Plant, ref: NDArray[np.float64]) -> NDArray[np.float6
         bad = np.flatnonzero((col < lo[j] - 1e-12) | (col > hi[j] + 1e-12))
         if bad.size:
             k = int(bad[np.argmax(np.abs(col[bad]))])
-            raise ParameterError(
+            msg = (
                 f"reference for joint {joint!r} reaches {np.degrees(col[k]):.2f} deg at sample "
                 f"{k}, outside its limits [{np.degrees(lo[j]):.1f}, {np.degrees(hi[j]):.1f}] deg"
             )
+            if strict:
+                raise ParameterError(msg)
+            warnings.warn(msg, ReferenceLimitWarning, stacklevel=3)
     return ref
 
 
