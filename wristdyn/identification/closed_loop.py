@@ -30,21 +30,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 from wristdyn.identification.controller import CascadeController
-from wristdyn.identification.least_squares import (
-    condition_number,
-    gauss_newton_covariance,
-    levenberg_marquardt,
-)
+from wristdyn.identification.least_squares import condition_number, gauss_newton_covariance
 from wristdyn.identification.loop import LoopSimulator
 from wristdyn.identification.models import IdentificationModel
 from wristdyn.identification.problem import (
     channel_matrix,
-    channel_scale,
     check_sampling,
     check_units,
     default_position_cutoff,
+    fit_weighted_channels,
     require_channels,
-    reweighted_scale,
     speed_estimate,
     split_parameters,
 )
@@ -179,67 +174,31 @@ def fit_closed_loop(
     measured = {
         c: channel_matrix(trace, c, model.n_u if c == "input" else model.n_q) for c in channels
     }
-    scales = {c: channel_scale(measured[c]) for c in channels}
 
-    def residual(theta: FloatArray) -> tuple[FloatArray, FloatArray]:
-        p = split.full_array(theta)
-        out, dout = sim.run(ref, x0, p, load=load, sensitivities=True)
+    def simulate(theta: FloatArray) -> tuple[FloatArray, FloatArray]:
+        out, dout = sim.run(ref, x0, split.full_array(theta), load=load, sensitivities=True)
         assert dout is not None
-        rs, js = [], []
-        for c in channels:
-            s = slices[c]
-            rs.append(((measured[c] - out[:, s]) / scales[c]).reshape(-1))
-            js.append((-dout[:, s, :] / scales[c]).reshape(-1, split.free.__len__()))
-        return np.concatenate(rs), np.vstack(js)
+        return out, dout
 
-    label = f"{method} {model.name}"
-    res = levenberg_marquardt(
-        residual,
-        split.theta0,
-        split.lower,
-        split.upper,
+    res, iterations, scales = fit_weighted_channels(
+        simulate,
+        split,
+        measured,
+        slices,
+        reweight=reweight,
         max_iter=max_iter,
         progress=progress,
-        label=label,
+        label=f"{method} {model.name}",
     )
-    iterations = res.iterations
-    passes = 1
-    if reweight:
-        n_k = len(trace)
-        offset = 0
-        for c in channels:
-            width = measured[c].shape[1]
-            rc = res.residual[offset : offset + n_k * width] * scales[c]
-            offset += n_k * width
-            scales[c] = reweighted_scale(channel_scale(rc), scales[c])
-        res = levenberg_marquardt(
-            residual,
-            res.theta,
-            split.lower,
-            split.upper,
-            max_iter=max_iter,
-            progress=progress,
-            label=f"{label} (reweighted)",
-        )
-        iterations += res.iterations
-        passes = 2
+    passes = 2 if reweight else 1
     cov, s2 = gauss_newton_covariance(res.residual, res.jacobian)
     sigma = np.sqrt(np.diag(cov))
     p_fit = split.full_array(res.theta)
-    simulated = simulate_closed_loop(
-        LoopSimulator(model, controller.ts, controller, n_sub=sim.n_sub, compile=compile),
-        trace,
-        p_fit,
-    )
-    fit_cmp = compare(trace, model, simulated)
+    plain = LoopSimulator(model, controller.ts, controller, n_sub=sim.n_sub, compile=compile)
+    fit_cmp = compare(trace, model, simulate_closed_loop(plain, trace, p_fit))
     val_cmp = None
     if validate is not None:
-        vsim = simulate_closed_loop(
-            LoopSimulator(model, controller.ts, controller, n_sub=sim.n_sub, compile=compile),
-            validate,
-            p_fit,
-        )
-        val_cmp = compare(validate, model, vsim)
+        val_cmp = compare(validate, model, simulate_closed_loop(plain, validate, p_fit))
     wall = time.perf_counter() - t_start
     options: dict[str, Any] = {
         "controller": controller.to_dict(),

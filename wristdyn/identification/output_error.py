@@ -46,8 +46,9 @@ from wristdyn.identification.problem import (
     channel_scale,
     check_units,
     default_position_cutoff,
+    fit_weighted_channels,
     require_channels,
-    reweighted_scale,
+    reweighted_scales,
     speed_estimate,
     split_parameters,
 )
@@ -93,8 +94,6 @@ def _fit_single_shooting(
 ) -> dict[str, Any]:
     """Single-shooting OE: LM on the open-loop simulation from rest at the first measured
     position, exact sensitivities from :class:`LoopSimulator` (compiled)."""
-    from wristdyn.identification.least_squares import levenberg_marquardt
-
     n = model.n_q
     sim = LoopSimulator(model, trace.dt, None, free=split.free, n_sub=n_sub)
     u = channel_matrix(trace, "input", model.n_u)
@@ -105,44 +104,22 @@ def _fit_single_shooting(
     if "velocity" in channels:
         meas["velocity"] = channel_matrix(trace, "velocity", n)
     rows = {"position": slice(0, n), "velocity": slice(n, 2 * n)}
-    scales = {c: channel_scale(meas[c]) for c in meas}
 
-    def residual(theta: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def simulate(theta: FloatArray) -> tuple[FloatArray, FloatArray]:
         out, dout = sim.run(u, x0, split.full_array(theta), load=load, sensitivities=True)
         assert dout is not None
-        rs = [((meas[c] - out[:, rows[c]]) / scales[c]).reshape(-1) for c in meas]
-        js = [(-dout[:, rows[c], :] / scales[c]).reshape(-1, len(split.free)) for c in meas]
-        return np.concatenate(rs), np.vstack(js)
+        return out, dout
 
-    label = f"output-error (single shooting) {model.name}"
-    res = levenberg_marquardt(
-        residual,
-        split.theta0,
-        split.lower,
-        split.upper,
+    res, iters, scales = fit_weighted_channels(
+        simulate,
+        split,
+        meas,
+        rows,
+        reweight=reweight,
         max_iter=max_iter,
         progress=progress,
-        label=label,
+        label=f"output-error (single shooting) {model.name}",
     )
-    iters = res.iterations
-    if reweight:
-        off = 0
-        for c in meas:
-            k = meas[c].size
-            scales[c] = reweighted_scale(
-                channel_scale(res.residual[off : off + k] * scales[c]), scales[c]
-            )
-            off += k
-        res = levenberg_marquardt(
-            residual,
-            res.theta,
-            split.lower,
-            split.upper,
-            max_iter=max_iter,
-            progress=progress,
-            label=f"{label} (reweighted)",
-        )
-        iters += res.iterations
     out, _ = sim.run(u, x0, split.full_array(res.theta), load=load)
     return {
         "res": res,
@@ -378,14 +355,8 @@ def fit_output_error(
     sol = solve(trace, split.theta0, True, None)
     iterations = sol["iterations"]
     if reweight:
-        n_used = sol["used"]
-        scales = {}
-        off = 0
-        for c in sol["meas"]:
-            width = model.n_q
-            rc = sol["r"][off : off + n_used * width] * sol["scales"][c]
-            off += n_used * width
-            scales[c] = reweighted_scale(channel_scale(rc), sol["scales"][c])
+        sizes = {c: sol["used"] * model.n_q for c in sol["meas"]}
+        scales = reweighted_scales(sol["r"], sol["scales"], sizes)
         sol = solve(trace, sol["theta"], True, scales)
         iterations += sol["iterations"]
     npf = len(split.free)

@@ -11,20 +11,23 @@ Weights: a residual stacks channels of different units (position [rad], force [N
 each channel c is divided by a scale σ_c, first the RMS of the measured channel, then (after
 a first convergence) the RMS of its own residual, so that the weighted residual has unit
 variance in every channel and the Gauss–Newton covariance uses each channel's noise level.
+:func:`fit_weighted_channels` runs that two-pass Levenberg–Marquardt fit of simulated
+channels with exact sensitivities.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TextIO
 
 import numpy as np
 import scipy.signal as sig
 from numpy.typing import NDArray
 
 from wristdyn.exceptions import SpecError, TraceError, UnknownNameError
+from wristdyn.identification.least_squares import LSQResult, levenberg_marquardt
 from wristdyn.identification.models import IdentificationModel
 from wristdyn.params import NamedVector
 from wristdyn.trace import Trace
@@ -243,3 +246,82 @@ def reweighted_scale(residual_rms: float, scale: float) -> float:
     """New channel scale after a first fit: the residual RMS, but not below 1e-6 × the
     first scale (a noise-free fit would otherwise blow the weights up) [channel unit]."""
     return max(residual_rms, 1e-6 * scale)
+
+
+def reweighted_scales(
+    residual: FloatArray, scales: Mapping[str, float], sizes: Mapping[str, int]
+) -> dict[str, float]:
+    """New channel scales from a stacked weighted residual (module doc).
+
+    residual: the weighted residual, the channels' blocks one after another in the order
+        of ``sizes`` [1]
+    scales: the scales the residual was weighted with, per channel [channel unit]
+    sizes: entries of each channel's block, in stacking order
+    Returns the :func:`reweighted_scale` of each block's unweighted RMS [channel unit].
+    """
+    new: dict[str, float] = {}
+    off = 0
+    for c, k in sizes.items():
+        rc = residual[off : off + k] * scales[c]
+        off += k
+        new[c] = reweighted_scale(channel_scale(rc), scales[c])
+    return new
+
+
+#: θ → (simulated outputs (N, n_out), their sensitivities ∂out/∂θ (N, n_out, p)) [SI]
+SimulateFn = Callable[[FloatArray], tuple[FloatArray, FloatArray]]
+
+
+def fit_weighted_channels(
+    simulate: SimulateFn,
+    split: ParameterSplit,
+    measured: Mapping[str, FloatArray],
+    rows: Mapping[str, slice],
+    *,
+    reweight: bool,
+    max_iter: int,
+    progress: TextIO | None,
+    label: str,
+) -> tuple[LSQResult, int, dict[str, float]]:
+    """Levenberg–Marquardt fit of simulated channels to measured ones (module doc)::
+
+        r = vec((y_c − ŷ_c(θ))/σ_c) stacked over the channels c of ``measured``
+
+    simulate: see :data:`SimulateFn` [SI]
+    split: the free parameters, their start values and bounds [SI]
+    measured: measured channels, (N, k_c) each [channel unit]
+    rows: columns of each channel in the simulated output
+    reweight: after the first convergence set σ_c from the residuals
+        (:func:`reweighted_scales`) and refit from the optimum
+    max_iter, progress, label: see :func:`~wristdyn.identification.least_squares.
+        levenberg_marquardt` (per pass)
+    Returns ``(result of the last pass, iterations of all passes, final scales σ_c)``.
+    """
+    scales = {c: channel_scale(measured[c]) for c in measured}
+    n_free = len(split.free)
+
+    def residual(theta: FloatArray) -> tuple[FloatArray, FloatArray]:
+        out, dout = simulate(theta)
+        rs = [((measured[c] - out[:, rows[c]]) / scales[c]).reshape(-1) for c in measured]
+        js = [(-dout[:, rows[c], :] / scales[c]).reshape(-1, n_free) for c in measured]
+        return np.concatenate(rs), np.vstack(js)
+
+    def solve(theta0: FloatArray, pass_label: str) -> LSQResult:
+        return levenberg_marquardt(
+            residual,
+            theta0,
+            split.lower,
+            split.upper,
+            max_iter=max_iter,
+            progress=progress,
+            label=pass_label,
+        )
+
+    res = solve(split.theta0, label)
+    iterations = res.iterations
+    if reweight:
+        sizes = {c: measured[c].size for c in measured}
+        scales.update(reweighted_scales(res.residual, scales, sizes))
+        res = solve(res.theta, f"{label} (reweighted)")
+        iterations += res.iterations
+    return res, iterations, scales
