@@ -40,11 +40,22 @@ from wristdyn.codegen import compile_function
 from wristdyn.exceptions import ParameterError, StabilityError
 from wristdyn.identification.controller import CascadeController
 from wristdyn.identification.models import IdentificationModel
+from wristdyn.simulation.schemes import RK4
 
 #: RK4's stability limit on the negative real axis, h·|λ| ≤ 2.785
 _RK4_LIMIT = 2.785
 
 FloatArray = NDArray[np.floating[Any]]
+
+
+def rk4_step(model: IdentificationModel, x: Any, u: Any, p: Any, w: Any, h: float) -> Any:
+    """One classical RK4 step of the model's ODE ẋ = rhs(x, u, p, w) with u, p and the load
+    w held (:class:`~wristdyn.simulation.schemes.RK4`).
+
+    x: state [state units]; u: input [input unit]; p: parameters [SI]; w: load [load
+    unit] (CasADi symbols or numbers); h: step [s]. Returns the state after h.
+    """
+    return RK4().step(lambda xs: model.rhs(xs, u, p, w), x, h, ())
 
 
 def substeps_for(model: IdentificationModel, ts: float, p: FloatArray | None = None) -> int:
@@ -207,12 +218,7 @@ class LoopSimulator:
         u = ca.SX.sym("u", m.n_u)
         p = ca.SX.sym("p", len(m.parameters()))
         w = ca.SX.sym("w", m.n_q)
-        h = self.ts / float(self.n_sub or 1)
-        k1 = m.rhs(x, u, p, w)
-        k2 = m.rhs(x + h / 2 * k1, u, p, w)
-        k3 = m.rhs(x + h / 2 * k2, u, p, w)
-        k4 = m.rhs(x + h * k3, u, p, w)
-        xn = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        xn = rk4_step(m, x, u, p, w, self.ts / float(self.n_sub or 1))
         # derivatives w.r.t. the free entries: substitute p_free symbols
         pfs = ca.SX.sym("pf", self.n_free)
         p_sub = ca.SX(p)
@@ -238,13 +244,7 @@ class LoopSimulator:
         p = ca.SX.sym("p", len(m.parameters()))
         w = ca.SX.sym("w", m.n_q)
         h = self.ts / float(self.n_sub or 1)
-        k1 = m.rhs(x, u, p, w)
-        k2 = m.rhs(x + h / 2 * k1, u, p, w)
-        k3 = m.rhs(x + h / 2 * k2, u, p, w)
-        k4 = m.rhs(x + h * k3, u, p, w)
-        return ca.Function(
-            "ident_plain_substep", [x, u, p, w], [x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)]
-        )
+        return ca.Function("ident_plain_substep", [x, u, p, w], [rk4_step(m, x, u, p, w, h)])
 
     def _controller_fn(self, sens: bool) -> ca.Function:
         """(xc, r, y) -> (xc⁺, u[, ∂xc⁺/∂xc, ∂xc⁺/∂y, ∂u/∂xc, ∂u/∂y]) for all joints (SX)."""

@@ -39,7 +39,7 @@ from numpy.typing import NDArray
 
 from wristdyn.exceptions import ConvergenceError, SpecError, TraceError
 from wristdyn.identification.least_squares import condition_number
-from wristdyn.identification.loop import LoopSimulator, substeps_for
+from wristdyn.identification.loop import LoopSimulator, rk4_step, substeps_for
 from wristdyn.identification.models import IdentificationModel
 from wristdyn.identification.problem import (
     channel_matrix,
@@ -64,14 +64,9 @@ def _rk4_sample(model: IdentificationModel, ts: float, n_sub: int) -> ca.Functio
     u = ca.SX.sym("u", model.n_u)
     w = ca.SX.sym("w", model.n_q)
     p = ca.SX.sym("p", len(model.parameters()))
-    h = ts / n_sub
     xs = x
     for _ in range(n_sub):
-        k1 = model.rhs(xs, u, p, w)
-        k2 = model.rhs(xs + h / 2 * k1, u, p, w)
-        k3 = model.rhs(xs + h / 2 * k2, u, p, w)
-        k4 = model.rhs(xs + h * k3, u, p, w)
-        xs = xs + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        xs = rk4_step(model, xs, u, p, w, ts / n_sub)
     y = ca.vertcat(model.position(x), model.velocity(x))
     return ca.Function("oe_sample", [x, u, w, p], [xs, y], ["x", "u", "w", "p"], ["xn", "y"])
 
