@@ -96,6 +96,26 @@ def log_channels(
     return tuple(out)
 
 
+def logged_values(
+    channels: Sequence[Channel], *, x: Any, u: Any, y: Any, y_meas: Any, r: Any, xc: Any
+) -> list[Any]:
+    """The values of ``channels`` at one sample (module doc), numbers or CasADi symbols.
+
+    x: plant state [state units]; u: held plant input [input units]; y: sensors, y_meas:
+    sensors plus noise [output units]; r: reference [ref units]; xc: controller state
+    Returns one scalar per channel, in order [channel units].
+    """
+    groups = {
+        "states": x,
+        "inputs": u,
+        "outputs": y,
+        "measurements": y_meas,
+        "references": r,
+        "controller_states": xc,
+    }
+    return [groups[c.group][c.index] for c in channels]
+
+
 def build_trace(
     time: NDArray[np.floating[Any]],
     columns: NDArray[np.float64],

@@ -42,7 +42,7 @@ from numpy.typing import NDArray
 from wristdyn.codegen import BufferedCall, compile_function
 from wristdyn.exceptions import ParameterError, StabilityError, WristdynError
 from wristdyn.params import NamedVector
-from wristdyn.simulation.channels import Channel, build_trace, log_channels
+from wristdyn.simulation.channels import Channel, build_trace, log_channels, logged_values
 from wristdyn.simulation.controller import Controller
 from wristdyn.simulation.layout import (
     Layout,
@@ -166,15 +166,7 @@ class ClosedLoop:
             if pl.post_step is not None:
                 xn = pl.post_step(xn, xs, u, p)
             xs = xn
-        groups = {
-            "states": x,
-            "inputs": u,
-            "outputs": y,
-            "measurements": y_meas,
-            "references": r,
-            "controller_states": xc,
-        }
-        out = ca.vertcat(*[groups[c.group][c.index] for c in self.channels])
+        out = ca.vertcat(*logged_values(self.channels, x=x, u=u, y=y, y_meas=y_meas, r=r, xc=xc))
         name = _c_name(f"tick_{pl.name}_{ct.name}")
         return ca.Function(
             name,
@@ -262,13 +254,8 @@ class ClosedLoop:
         :class:`StabilityError` naming the time of the first non-finite sample.
         """
         pl, ct = self.plant, self.controller
-        x0a = vector_from(self._owner, "x0", pl.states, x0)
-        xc0a = self._xc0(xc0)
-        pa = params_from(self._owner, "p", pl.params, p)
-        pca = params_from(self._owner, "pc", ct.params, pc)
-        ref = self._sequence("reference", reference, ct.references, None)
+        x0a, xc0a, pa, pca, ref, nz = self.run_inputs(x0, reference, p, pc, xc0, noise)
         k = ref.shape[0]
-        nz = self._sequence("noise", noise, pl.outputs, k)
         runner = self._runner(k, 1)
         xs, xcs, outs = runner([_pad(a) for a in (x0a, xc0a, ref, nz, pa, pca)])
         X = xs.reshape(k, pl.nx)
@@ -317,24 +304,10 @@ class ClosedLoop:
         x0s = self._per_set("x0", x0, n, lambda v: vector_from(self._owner, "x0", pl.states, v))
         xc0s = self._per_set("xc0", xc0, n, self._xc0)
         ref_arr = np.asarray(reference, dtype=np.float64)
-        if ref_arr.ndim == 3:
-            if ref_arr.shape[0] != n:
-                raise ParameterError(
-                    f"{self._owner}: reference has {ref_arr.shape[0]} sets, P has {n}"
-                )
-            refs = np.stack([self._sequence("reference", r, ct.references, None) for r in ref_arr])
-        else:
-            one = self._sequence("reference", ref_arr, ct.references, None)
-            refs = np.broadcast_to(one, (n, *one.shape))
+        refs = self._per_set_sequence("reference", ref_arr, ct.references, None, n)
         k = refs.shape[1]
         nz_arr = None if noise is None else np.asarray(noise, dtype=np.float64)
-        if nz_arr is not None and nz_arr.ndim == 3:
-            if nz_arr.shape[0] != n:
-                raise ParameterError(f"{self._owner}: noise has {nz_arr.shape[0]} sets, P has {n}")
-            nzs = np.stack([self._sequence("noise", z, pl.outputs, k) for z in nz_arr])
-        else:
-            one = self._sequence("noise", nz_arr, pl.outputs, k)
-            nzs = np.broadcast_to(one, (n, *one.shape))
+        nzs = self._per_set_sequence("noise", nz_arr, pl.outputs, k, n)
         runner = self._runner(k, n)
         xs, xcs, outs = runner([_pad(a) for a in (x0s, xc0s, refs, nzs, sets, pcs)])
         X = xs.reshape(n, k, pl.nx)
@@ -351,6 +324,32 @@ class ClosedLoop:
         return traces
 
     # ------------------------------------------------------------------ helpers
+
+    def run_inputs(
+        self, x0: Any, reference: Any, p: Any, pc: Any, xc0: Any, noise: Any
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """The inputs of one run, checked (forms as in :meth:`simulate`): ``(x0, xc0, p, pc,
+        reference (K, nr), noise (K, ny))`` as arrays [layout units]."""
+        pl, ct = self.plant, self.controller
+        x0a = vector_from(self._owner, "x0", pl.states, x0)
+        xc0a = self._xc0(xc0)
+        pa = params_from(self._owner, "p", pl.params, p)
+        pca = params_from(self._owner, "pc", ct.params, pc)
+        ref = self._sequence("reference", reference, ct.references, None)
+        nz = self._sequence("noise", noise, pl.outputs, ref.shape[0])
+        return x0a, xc0a, pa, pca, ref, nz
+
+    def _per_set_sequence(
+        self, what: str, arr: FloatArray | None, layout: Layout, k: int | None, n: int
+    ) -> FloatArray:
+        """(n, K, len(layout)) samples: one sequence per set (arr (n, K, ...)) or one shared
+        sequence broadcast to every set, each checked by :meth:`_sequence`."""
+        if arr is not None and arr.ndim == 3:
+            if arr.shape[0] != n:
+                raise ParameterError(f"{self._owner}: {what} has {arr.shape[0]} sets, P has {n}")
+            return np.stack([self._sequence(what, a, layout, k) for a in arr])
+        one = self._sequence(what, arr, layout, k)
+        return np.broadcast_to(one, (n, *one.shape))
 
     def _xc0(self, xc0: Any) -> FloatArray:
         ct = self.controller

@@ -21,10 +21,9 @@ import numpy as np
 
 from wristdyn.exceptions import ConvergenceError, ParameterError
 from wristdyn.params import require_positive
-from wristdyn.simulation.channels import DEFAULT_LOG, build_trace, log_channels
+from wristdyn.simulation.channels import DEFAULT_LOG, build_trace, log_channels, logged_values
 from wristdyn.simulation.controller import Controller
 from wristdyn.simulation.engine import ClosedLoop
-from wristdyn.simulation.layout import params_from, vector_from
 from wristdyn.simulation.options import SimOptions
 from wristdyn.simulation.plant import Plant
 from wristdyn.trace import Trace
@@ -65,14 +64,8 @@ def simulate_reference(
     require_positive("simulate_reference", rtol=rtol, atol=atol)
     # reuse the engine's checks of sizes and inputs (no compilation happens here)
     loop = ClosedLoop(plant, controller, SimOptions(log=log, compile=False, n_sub=1))
-    owner = loop._owner
-    x = vector_from(owner, "x0", plant.states, x0)
-    xc = loop._xc0(xc0)
-    pa = params_from(owner, "p", plant.params, p)
-    pca = params_from(owner, "pc", controller.params, pc)
-    ref = loop._sequence("reference", reference, controller.references, None)
+    x, xc, pa, pca, ref, nz = loop.run_inputs(x0, reference, p, pc, xc0, noise)
     k = ref.shape[0]
-    nz = loop._sequence("noise", noise, plant.outputs, k)
 
     xs = ca.SX.sym("x", plant.nx)
     us = ca.SX.sym("u", plant.nu)
@@ -88,15 +81,7 @@ def simulate_reference(
         y_meas = y + nz[i]
         xc_next, u = controller.step(xc, y_meas, ref[i], pca)
         u = np.asarray(u, dtype=np.float64).reshape(-1)
-        groups = {
-            "states": x,
-            "inputs": u,
-            "outputs": y,
-            "measurements": y_meas,
-            "references": ref[i],
-            "controller_states": xc,
-        }
-        rows[i] = [groups[c.group][c.index] for c in channels]
+        rows[i] = logged_values(channels, x=x, u=u, y=y, y_meas=y_meas, r=ref[i], xc=xc)
         try:
             x = np.asarray(solver(x0=x, p=np.concatenate([u, pa]))["xf"]).reshape(-1)
         except RuntimeError as exc:
