@@ -41,6 +41,7 @@ from wristdyn.control.reference_values import reference_rows
 from wristdyn.drive import FEEDBACK_MS150, MS150_DISC_INERTIA
 from wristdyn.friction import KarnoppStiction
 from wristdyn.params import NamedVector
+from wristdyn.response_metrics import overshoot_percent, rise_time
 from wristdyn.simulation import ClosedLoop, Controller, SimOptions, plant_from_expressions
 from wristdyn.simulation import Plant as SimPlant
 from wristdyn.study import Report
@@ -153,17 +154,13 @@ def step_metrics(t: np.ndarray, q: np.ndarray, target: float, tail: float) -> di
     t: time [s]; q: response [deg]; target: step size [deg] (from 0); tail: length of the
     final window for the steady-state error [s]
     Returns rise_time (10→90 % of target) [s] (nan if not reached), overshoot [% of
-    target], steady_state_error = mean |q − target| over the tail [deg], final [deg].
+    target], steady_state_error = mean |q − target| over the tail [deg], final [deg]
+    (definitions: :mod:`wristdyn.response_metrics`).
     """
-
-    def first(level: float) -> float:
-        idx = np.flatnonzero(q >= level)
-        return float(t[idx[0]]) if idx.size else math.nan
-
     tail_mask = t >= t[-1] - tail
     return {
-        "rise_time": first(0.9 * target) - first(0.1 * target),
-        "overshoot": max(0.0, float(np.max(q)) - target) / target * 100.0,
+        "rise_time": rise_time(t, q, target),
+        "overshoot": overshoot_percent(q, target),
         "steady_state_error": float(np.mean(np.abs(q[tail_mask] - target))),
         "final": float(q[-1]),
     }

@@ -61,6 +61,13 @@ from wristdyn.exceptions import ConvergenceError
 from wristdyn.friction._rig1 import RIG1_KINETIC
 from wristdyn.params import NamedVector
 from wristdyn.plant import Plant
+from wristdyn.response_metrics import (
+    first_time,
+    inside_band,
+    overshoot_percent,
+    rise_time,
+    settling_time,
+)
 from wristdyn.rigs import get_rig
 from wristdyn.simulation import ClosedLoop, Controller, SimOptions
 from wristdyn.study import Report
@@ -241,23 +248,15 @@ def step_metrics(t: np.ndarray, q: np.ndarray, target: float, band: float) -> di
     10 % of the window [deg].
 
     t: time [s]; q: response [deg]; target: step [deg]; band: [deg]
+    (definitions: :mod:`wristdyn.response_metrics`)
     """
-
-    def first(mask: np.ndarray) -> float:
-        idx = np.flatnonzero(mask)
-        return float(t[idx[0]]) if idx.size else math.nan
-
-    inside = np.abs(q - target) <= band
-    outside = np.flatnonzero(~inside)
-    settle = math.nan
-    if inside[-1]:
-        settle = float(t[outside[-1] + 1]) if outside.size else float(t[0])
+    inside = inside_band(q, target, band)
     n_tail = max(1, len(t) // 10)
     return {
-        "rise_time": first(q >= 0.9 * target) - first(q >= 0.1 * target),
-        "overshoot": max(0.0, float(np.max(q)) - target) / target * 100.0,
-        "reach_time": first(inside),
-        "settling_time": settle,
+        "rise_time": rise_time(t, q, target),
+        "overshoot": overshoot_percent(q, target),
+        "reach_time": first_time(t, inside),
+        "settling_time": settling_time(t, inside),
         "final_error": float(np.mean(np.abs(q[-n_tail:] - target))),
     }
 

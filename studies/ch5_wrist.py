@@ -36,6 +36,7 @@ from wristdyn.closed_loop import (
 from wristdyn.control.observer import ObserverController
 from wristdyn.control.reference_values import reference_rows
 from wristdyn.plant import Plant
+from wristdyn.response_metrics import first_time, inside_band, settling_time
 from wristdyn.simulation import ClosedLoop, SimOptions
 from wristdyn.study import Report
 from wristdyn.trace import Trace
@@ -153,23 +154,13 @@ class StepMetrics:
 
 
 def step_metrics(t: FloatArray, q: FloatArray, target: float, band: float = BAND) -> StepMetrics:
-    """Metrics of a step response q(t) [rad] to ``target`` [rad] (definitions above)."""
-    inside = np.abs(q - target) <= band * abs(target)
-    first = np.flatnonzero(inside)
-    reached = float(t[first[0]]) if first.size else math.nan
-    up = np.flatnonzero(q >= 0.95 * target)
-    rise95 = float(t[up[0]]) if up.size else math.nan
-    outside = np.flatnonzero(~inside)
-    if not inside[-1]:
-        settled = math.nan
-    elif outside.size == 0:
-        settled = float(t[0])
-    else:
-        settled = float(t[outside[-1] + 1])
+    """Metrics of a step response q(t) [rad] to ``target`` [rad] (definitions above and in
+    :mod:`wristdyn.response_metrics`; the band is ``band`` × |target|)."""
+    inside = inside_band(q, target, band * abs(target))
     return StepMetrics(
-        reached,
-        rise95,
-        settled,
+        first_time(t, inside),
+        first_time(t, q >= 0.95 * target),
+        settling_time(t, inside),
         float(rad2deg(np.max(q) - target)),
         float(rad2deg(q[-1] - target)),
     )
