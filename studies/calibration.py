@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from wristdyn.calibration import no_load_speeds
-from wristdyn.study import Report
+from wristdyn.study import Report, save_figure
 
 
 def run(out: Path, short: bool = False) -> dict[str, Any]:
@@ -39,9 +39,7 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
     ax.set_xticks(range(3), names)
     ax.set_ylabel("no-load speed at 10 V [deg/s]")
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(out / "no_load_speeds.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "no_load_speeds.png")
     return rep.write(out)
 
 

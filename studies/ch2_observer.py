@@ -37,14 +37,13 @@ import numpy as np
 
 from wristdyn.control import ObserverController
 from wristdyn.control.observer import FrictionFeedforward, motor_plant, thesis_gains
-from wristdyn.control.reference_values import reference_rows
 from wristdyn.drive import FEEDBACK_MS150, MS150_DISC_INERTIA
 from wristdyn.friction import KarnoppStiction
 from wristdyn.params import NamedVector
 from wristdyn.response_metrics import overshoot_percent, rise_time
 from wristdyn.simulation import ClosedLoop, Controller, SimOptions, plant_from_expressions
 from wristdyn.simulation import Plant as SimPlant
-from wristdyn.study import Report
+from wristdyn.study import Report, save_figure
 from wristdyn.units import deg2rad, rad2deg
 
 #: Coulomb (kinetic) friction of the MS150 motor + disc [N m] — assumption: not printed.
@@ -448,18 +447,7 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
         label="discrete feedback gain g1",
     )
     rep.add("discrete_gain_g2", discrete["g2"], None, "V s/rad", label="discrete feedback gain g2")
-    n_ref = 0
-    for row in reference_rows():
-        if not row.name.startswith("ch2"):
-            continue
-        n_ref += 1
-        rep.add(
-            f"ref_{n_ref:02d}",
-            row.recomputed,
-            row.thesis,
-            f"{row.unit}; {row.source}; {row.note}".rstrip("; ").replace("|", "\\|"),
-            label=row.name,
-        )
+    rep.add_reference_rows("ch2")
     rep.paragraph(
         "**Sign of α.** Eq. 27 writes α = −K1K2/(JR) and eq. 28 prints α = −1.2, although the "
         "model of eq. 13 (ω̇ = −αω + βu) already carries the minus sign: with the printed value "
@@ -511,9 +499,7 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
     ax.set_ylabel("motor angle [deg]")
     ax.set_title("MS150, observer + state feedback, poles at −α/3, 45° step")
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(out / "ms150_step.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "ms150_step.png")
 
     fig, ax = plt.subplots(figsize=(5, 3.4))
     tcs = [1e6 * v[0] for v in sweep]
@@ -522,9 +508,7 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
     ax.set_xlabel("Coulomb friction T_c [µN m]")
     ax.set_ylabel("steady-state error [deg]")
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(out / "ms150_friction_sweep.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "ms150_friction_sweep.png")
 
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.6))
     a1.plot(tr_bad.time, q_bad, "r")
@@ -556,9 +540,7 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
     a2.set_ylabel("Im s [1/s]")
     a2.set_title("poles (continuous)")
     a2.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "alpha_sign_poles.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "alpha_sign_poles.png")
     return rep.write(out)
 
 

@@ -55,7 +55,6 @@ from wristdyn.closed_loop import (
 )
 from wristdyn.control import ButterworthLowpass, ObserverController
 from wristdyn.control.observer import FrictionFeedforward, motor_plant, zoh
-from wristdyn.control.reference_values import reference_rows
 from wristdyn.control.tuning import SampledLoop, routh_array, ziegler_nichols
 from wristdyn.exceptions import ConvergenceError
 from wristdyn.friction._rig1 import RIG1_KINETIC
@@ -70,7 +69,7 @@ from wristdyn.response_metrics import (
 )
 from wristdyn.rigs import get_rig
 from wristdyn.simulation import ClosedLoop, Controller, SimOptions
-from wristdyn.study import Report
+from wristdyn.study import Report, save_figure
 from wristdyn.units import deg2rad, rad2deg
 
 RIG = "tendon_rig_1dof"
@@ -512,18 +511,7 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
         "2nd-order polynomial with positive coefficients never has RHP roots",
         label="velocity loop: Routh sign changes at Kp = 1e6",
     )
-    n_ref = 0
-    for row in reference_rows():
-        if not row.name.startswith("ch3"):
-            continue
-        n_ref += 1
-        rep.add(
-            f"ref_{n_ref:02d}",
-            row.recomputed,
-            row.thesis,
-            f"{row.unit}; {row.source}; {row.note}".rstrip("; ").replace("|", "\\|"),
-            label=row.name,
-        )
+    rep.add_reference_rows("ch3")
     bare = sweep[(False, False)]
     rep.paragraph(
         "**Ziegler–Nichols.** The thesis's position PID (Ti = .032 s, Td = .008 s) is ZN for a "
@@ -563,9 +551,7 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
     ax.set_ylabel("shaft angle [deg]")
     ax.set_title("rig 1, 45° step: ZN cascade vs observer")
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(out / "pid_vs_observer.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "pid_vs_observer.png")
 
     fig, ax = plt.subplots(figsize=(6, 3.8))
     for case, name in cases.items():
@@ -574,9 +560,7 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
     ax.set_ylabel("limit cycle peak-to-peak [deg]")
     ax.set_title("tendon slack under the ZN cascade")
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(out / "slack_sweep.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "slack_sweep.png")
 
     fig, axs = plt.subplots(2, 2, figsize=(9, 5.5), sharex=True, sharey=True)
     for ax, (case, name) in zip(axs.ravel(), cases.items(), strict=True):
@@ -588,9 +572,7 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
         ax.set_xlabel("time [s]")
     for ax in axs[:, 0]:
         ax.set_ylabel("shaft angle [deg]")
-    fig.tight_layout()
-    fig.savefig(out / "slack_traces.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "slack_traces.png")
     return rep.write(out)
 
 

@@ -42,7 +42,7 @@ from wristdyn.closed_loop import cascade_controller, rig_plant, sensed_plant, st
 from wristdyn.control.sensors import Potentiometer, Tachogenerator
 from wristdyn.friction._rig1 import RIG1_KINETIC, RIG1_STATIC
 from wristdyn.simulation import ClosedLoop, Controller, SimOptions, measurement_noise
-from wristdyn.study import Report, load_study
+from wristdyn.study import Report, load_study, save_figure
 from wristdyn.units import deg2rad, rad2deg
 
 RIG = "tendon_rig_1dof"
@@ -416,9 +416,7 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
     a2.set_xlabel("time [s]")
     a2.set_ylabel("abs(simulation − experiment) [deg]")
     a2.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "sim_vs_experiment.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "sim_vs_experiment.png")
 
     fig, ax = plt.subplots(figsize=(5.5, 4))
     g = np.array(grid)
@@ -439,9 +437,7 @@ def run(out: Path, short: bool = False) -> dict[str, Any]:
     ax.set_xlabel("kinetic friction [mN m]")
     ax.set_ylabel("static friction [mN m]")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "friction_landscape.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "friction_landscape.png")
     return rep.write(out)
 
 

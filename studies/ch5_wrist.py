@@ -38,7 +38,7 @@ from wristdyn.control.reference_values import reference_rows
 from wristdyn.plant import Plant
 from wristdyn.response_metrics import first_time, inside_band, settling_time
 from wristdyn.simulation import ClosedLoop, SimOptions
-from wristdyn.study import Report
+from wristdyn.study import Report, save_figure
 from wristdyn.trace import Trace
 from wristdyn.units import deg2rad, rad2deg
 
@@ -665,9 +665,7 @@ def _plot_open_loop(
     ax.set_ylabel("joint speed [deg/s]")
     ax.set_title("10 V open loop: all pairs at once (solid), one axis alone (dotted)")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "open_loop_10V.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "open_loop_10V.png")
 
 
 def _plot_steps(plt: Any, out: Path, steps: dict[str, dict[str, Trace]], t_end: float) -> None:
@@ -685,9 +683,7 @@ def _plot_steps(plt: Any, out: Path, steps: dict[str, dict[str, Trace]], t_end: 
         ax.set_xlabel("time [s]")
     axes[0].set_ylabel("joint angle [deg]")
     axes[0].legend(fontsize=8, loc="lower right")
-    fig.tight_layout()
-    fig.savefig(out / "step_responses.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "step_responses.png")
 
 
 def _plot_sine(plt: Any, out: Path, sines: dict[tuple[str, float], Trace], w: float) -> None:
@@ -715,9 +711,7 @@ def _plot_sine(plt: Any, out: Path, sines: dict[tuple[str, float], Trace], w: fl
     axes[0, 1].set_title("error q_ref − q")
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
-    fig.tight_layout()
-    fig.savefig(out / f"sine_{str(w).replace('.', 'p')}.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / f"sine_{str(w).replace('.', 'p')}.png")
 
 
 def _plot_y_saturation(
@@ -739,9 +733,7 @@ def _plot_y_saturation(
     a1.legend(fontsize=8)
     a2.set_ylabel("u Y+ [V]")
     a2.set_xlabel("time [s]")
-    fig.tight_layout()
-    fig.savefig(out / "sine_Y_saturation.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "sine_Y_saturation.png")
 
 
 if __name__ == "__main__":

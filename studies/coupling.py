@@ -34,7 +34,7 @@ from wristdyn.coupling.report import (
 )
 from wristdyn.model import load_rig
 from wristdyn.rigs import SphericalWrist3Dof
-from wristdyn.study import Report
+from wristdyn.study import Report, save_figure
 from wristdyn.units import rad2deg
 
 RIG = "spherical_wrist_3dof"
@@ -387,9 +387,7 @@ def _plot_inertial(out: Path, res: InertialResult) -> None:
         ax.set_xlabel(f"q_{names[ax_i]} [deg]")
         ax.set_ylabel(f"q_{names[ax_j]} [deg]")
     fig.suptitle("Inertial coupling over the workspace (links alone; independent of q_Y)")
-    fig.tight_layout()
-    fig.savefig(out / "inertial_maps.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "inertial_maps.png", dpi=110)
 
 
 def _plot_budget(out: Path, res: InertialResult) -> None:
@@ -424,9 +422,7 @@ def _plot_budget(out: Path, res: InertialResult) -> None:
     ax.set_ylabel("torque at the joint [N m]")
     ax.set_title("Inertial torques against what holds each joint")
     ax.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
-    fig.savefig(out / "inertial_budget.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "inertial_budget.png", dpi=110)
 
 
 def _plot_static_loops(out: Path, t: TransmissionResult) -> None:
@@ -448,9 +444,7 @@ def _plot_static_loops(out: Path, t: TransmissionResult) -> None:
         f"Quasi-static backlash loops, lost length {1e3 * t.slack:g} mm, pretension "
         f"{t.pretension:g} N"
     )
-    fig.tight_layout()
-    fig.savefig(out / "hysteresis_static.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "hysteresis_static.png", dpi=110)
 
 
 def _plot_sensitivity(out: Path, t: TransmissionResult, inertial: InertialResult) -> None:
@@ -521,9 +515,7 @@ def _plot_sensitivity(out: Path, t: TransmissionResult, inertial: InertialResult
     ax.set_ylabel("inertial coupling (max) [1]")
     ax.set_title("inertial coupling vs payload", fontsize=10)
     ax.legend(fontsize=6)
-    fig.tight_layout()
-    fig.savefig(out / "sensitivity.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "sensitivity.png", dpi=110)
 
 
 def _plot_closed_loop(out: Path, closed: ClosedLoopResult, slack: float) -> None:
@@ -557,9 +549,7 @@ def _plot_closed_loop(out: Path, closed: ClosedLoopResult, slack: float) -> None
             ax.set_ylabel("held joints [deg]")
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "closed_loop_steps.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "closed_loop_steps.png", dpi=110)
 
 
 def _plot_closed_loops_hysteresis(out: Path, closed: ClosedLoopResult, slack: float) -> None:
@@ -587,9 +577,7 @@ def _plot_closed_loops_hysteresis(out: Path, closed: ClosedLoopResult, slack: fl
             ax.set_ylabel(f"q_{rs} [deg]")
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "hysteresis_closed_loop.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "hysteresis_closed_loop.png", dpi=110)
 
 
 if __name__ == "__main__":

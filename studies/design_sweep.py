@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from wristdyn.study import Report
+from wristdyn.study import Report, save_figure
 from wristdyn.sweep import read_results, run_sweep, spec_from_dict
 from wristdyn.units import rad2deg
 
@@ -129,9 +129,7 @@ def _plots(
     axes[1].set_xlabel("tendon slack [mm]")
     axes[1].set_ylabel("rms tracking error of X [deg]")
     axes[0].set_title("nominal stiffness")
-    fig.tight_layout()
-    fig.savefig(out / "coupling_vs_slack.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "coupling_vs_slack.png")
 
     fig, ax = plt.subplots(figsize=(6, 4.5))
     sc = ax.scatter(
@@ -145,9 +143,7 @@ def _plots(
     ax.set_xlabel("rms tracking error of X [deg]")
     ax.set_ylabel("coupling into Y/Z [deg/deg]")
     ax.set_title("trade-off (marker size: stiffness scale)")
-    fig.tight_layout()
-    fig.savefig(out / "tradeoff.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "tradeoff.png")
 
 
 if __name__ == "__main__":

@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from wristdyn.study import Report
+from wristdyn.study import Report, save_figure
 from wristdyn.sweep import read_results, run_sweep, spec_from_dict
 
 SPECS = Path(__file__).resolve().parent / "specs"
@@ -263,9 +263,7 @@ def _plots(plt: Any, out: Path, results: Any, normalised: dict[str, Any]) -> Non
         ax.set_title(label, fontsize=9)
         ax.set_xlabel("normalised error [1]")
     axes[0][0].legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "normalised_errors.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "normalised_errors.png")
 
     fig, ax = plt.subplots(figsize=(5.5, 4))
     for key, by_label in results.items():
@@ -288,9 +286,7 @@ def _plots(plt: Any, out: Path, results: Any, normalised: dict[str, Any]) -> Non
     ax.set_xlabel("row decimation of the IDIM fit [1]")
     ax.set_ylabel("std(estimates) / mean(reported σ) [1]")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "ratio_vs_decimation.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "ratio_vs_decimation.png")
 
 
 if __name__ == "__main__":

@@ -106,6 +106,16 @@ def study_main(file: str, doc: str | None = None) -> None:
     run_study(Path(file).stem, Path(args.out), args.short)
 
 
+def save_figure(fig: Any, path: Path, dpi: int = 120) -> None:
+    """Lay out a matplotlib figure tightly, write it to ``path`` (format from the suffix)
+    at ``dpi`` [dots per inch] and close it."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+
+
 @dataclass
 class Report:
     """Collects a study's metrics and its ``metric | thesis | wristdyn | note`` rows.
@@ -137,6 +147,26 @@ class Report:
         if thesis is not None:
             self.metrics[f"{key}__thesis"] = _jsonable(thesis)
         self.rows.append((label or key, _fmt(thesis, fmt), _fmt(value, fmt), note))
+
+    def add_reference_rows(self, prefix: str) -> int:
+        """Add the rows of :func:`wristdyn.control.reference_values.reference_rows` whose
+        name starts with ``prefix`` (e.g. ``"ch2"``) as metrics ``ref_01``, ``ref_02``, …
+        (thesis value, recomputed value, unit; source; note). Returns how many."""
+        from wristdyn.control.reference_values import reference_rows
+
+        n_ref = 0
+        for row in reference_rows():
+            if not row.name.startswith(prefix):
+                continue
+            n_ref += 1
+            self.add(
+                f"ref_{n_ref:02d}",
+                row.recomputed,
+                row.thesis,
+                f"{row.unit}; {row.source}; {row.note}".rstrip("; ").replace("|", "\\|"),
+                label=row.name,
+            )
+        return n_ref
 
     def paragraph(self, text: str) -> None:
         """A paragraph of summary.md after the table (findings, inconsistencies)."""
