@@ -74,6 +74,27 @@ def test_key_depends_on_function_and_flags(terms, tmp_path):
     assert library_path(terms.gravity, flags=("-O1",), cache=tmp_path).exists()
 
 
+def test_cache_key_of_a_described_function(terms, monkeypatch):
+    """A Function marked by with_cache_key is keyed on its description: equal name and
+    parts give equal keys, other parts another key, never its serialized form's key."""
+    fd, bias = terms.forward_dynamics, terms.bias
+    plain = codegen.function_key(fd)
+    marked = codegen.with_cache_key(ca.Function(fd), "block A", "repeat 10")
+    assert codegen.function_key(ca.Function(fd)) == plain  # a copy without a mark
+    same = codegen.with_cache_key(ca.Function(fd), "block A", "repeat 10")
+    other = codegen.with_cache_key(ca.Function(fd), "block A", "repeat 11")
+    other_name = codegen.with_cache_key(bias, "block A", "repeat 10")
+
+    def no_serialize(self):
+        raise AssertionError("serialized")
+
+    monkeypatch.setattr(ca.Function, "serialize", no_serialize)
+    k = codegen.function_key(marked)
+    assert k == codegen.function_key(same) and k != plain
+    assert len({k, codegen.function_key(other), codegen.function_key(other_name)}) == 3
+    assert codegen.function_key(marked, flags=("-O1",)) != k
+
+
 def test_cache_folder_from_environment(monkeypatch, tmp_path):
     monkeypatch.setenv(codegen.CACHE_ENV, str(tmp_path / "c"))
     assert codegen.cache_dir() == tmp_path / "c"

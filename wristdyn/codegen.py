@@ -13,6 +13,9 @@ selectable), and ``casadi.external`` loads it. The library is stored in the cach
 
     <function name>_<key>.so,   key = SHA-256(Function.serialize(), compiler, flags, casadi version)
 
+(a Function marked by :func:`with_cache_key` is keyed on its compact description instead
+of its serialized form: a chained run holds its tick thousands of times)
+
 so an equal Function built again (in this or another process) is loaded without compiling.
 Files appear atomically (written under a temporary name, then renamed), so concurrent
 processes can share the cache. If no compiler is found, compilation fails or the library
@@ -73,17 +76,36 @@ def _command(compiler: str, flags: Sequence[str], source: Path, target: Path) ->
     return [compiler, *flags, "-shared", "-fPIC", "-o", str(target), str(source), "-lm"]
 
 
+#: attribute of a casadi.Function holding its compact cache description
+_KEY_ATTR = "_wristdyn_cache_description"
+
+
+def with_cache_key(f: Any, *parts: str) -> Any:
+    """f, marked with a compact description that determines it completely, used by
+    :func:`function_key` instead of ``f.serialize()`` (which for a long chained run is
+    gigabytes and seconds). Returns f itself.
+
+    f: a casadi.Function; parts: strings that together fix f's generated code, e.g. the
+    serialized building block and how it is repeated ("run ticks=10000 block=100").
+    The caller guarantees that Functions with equal names and parts are equal.
+    """
+    setattr(f, _KEY_ATTR, "\0".join(("described", f.name(), *parts)))
+    return f
+
+
 def function_key(
     f: Any, compiler: str = DEFAULT_COMPILER, flags: Sequence[str] = DEFAULT_FLAGS
 ) -> str:
-    """Hex SHA-256 of f's serialized form, the compiler command and flags and the casadi
-    version: equal keys mean the same generated library.
+    """Hex SHA-256 of f's serialized form (or of its compact description, see
+    :func:`with_cache_key`), the compiler command and flags and the casadi version:
+    equal keys mean the same generated library.
 
     f: a casadi.Function; compiler: compiler command; flags: compiler flags
     """
+    described = getattr(f, _KEY_ATTR, None)
     h = hashlib.sha256()
     for part in (
-        f.serialize(),
+        described if isinstance(described, str) else "serialized\0" + f.serialize(),
         "\0compiler\0" + compiler,
         "\0flags\0" + "\0".join(flags),
         "\0casadi\0" + ca.__version__,
