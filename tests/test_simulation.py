@@ -38,6 +38,7 @@ from wristdyn.simulation import (
     simulate,
     simulate_reference,
 )
+from wristdyn.trace import Trace
 
 needs_gcc = pytest.mark.skipif(shutil.which("gcc") is None, reason="no gcc")
 
@@ -330,6 +331,102 @@ def test_batch_equals_individual_runs(cache, parallelization):
         for name in single.channel_names:
             np.testing.assert_array_equal(batch[j][name], single[name])
     assert not np.array_equal(batch[0]["q"], batch[2]["q"])  # the sets differ
+    # the later sets' traces (assembled without re-validation) are like the first's
+    for j, tr in enumerate(batch):
+        single = loop.simulate(x0s[j], r, p=P[j], noise=noise)
+        assert tr.units == single.units and tr.source == single.source
+        assert tr.dt_tolerance == single.dt_tolerance and not tr.allow_irregular
+        np.testing.assert_array_equal(tr.time, single.time)
+        assert tr.meta["x_final"] == single.meta["x_final"]
+        assert tr.meta["xc_final"] == single.meta["xc_final"]
+        assert not tr.time.flags.writeable
+        assert all(not tr[n].flags.writeable and tr[n].shape == (K,) for n in tr.channel_names)
+        with pytest.raises(TypeError):
+            tr.channels["q"] = tr["q"]  # type: ignore[index]
+        rebuilt = Trace(
+            time=tr.time, channels=dict(tr.channels), units=dict(tr.units), source=tr.source
+        )
+        assert rebuilt.channel_names == tr.channel_names
+
+
+def _tick_by_tick(loop, x0, xc0, r, noise, p, pc):
+    """(x_final, xc_final, OUT (K, nout)) by calling the uncompiled tick once per tick."""
+    x, xc, outs = x0, xc0, []
+    for rk, nk in zip(r, noise, strict=True):
+        x, xc, out = (np.asarray(v, dtype=float).ravel() for v in loop.tick(x, xc, rk, nk, p, pc))
+        outs.append(out)
+    return x, xc, np.array(outs)
+
+
+@pytest.mark.parametrize("n_ticks", [37, 100, 250])
+def test_run_function_gives_final_states_and_per_tick_outputs(n_ticks):
+    """Blocks of RUN_BLOCK ticks plus a remainder chain the tick like a Python loop."""
+    K = n_ticks
+    loop = ClosedLoop(toy_plant(), pid(), SimOptions(compile=False))
+    r = 0.5 * np.sin(0.02 * np.arange(K))
+    noise = measurement_noise(toy_plant(), K, [2e-4, 1e-2], seed=5)
+    x0, xc0 = np.array([0.05, 0.0, 0.0, 0.0, 0.0]), np.array([0.1])
+    pc = pid().params.array
+    run = loop.run_function(K)
+    assert run.name_out() == ["x_final", "xc_final", "OUT"]
+    xf, xcf, OUT = (
+        np.asarray(v, dtype=float)
+        for v in run(x0, xc0, r.reshape(1, -1), noise.T, PARAMS.array, pc)
+    )
+    x_ref, xc_ref, out_ref = _tick_by_tick(loop, x0, xc0, r, noise, PARAMS.array, pc)
+    assert OUT.shape == (len(loop.channels), K)
+    scale = max(np.abs(out_ref).max(), 1.0)
+    assert np.abs(OUT.T - out_ref).max() <= 1e-12 * scale
+    assert np.abs(xf.ravel() - x_ref).max() <= 1e-12 * max(np.abs(x_ref).max(), 1.0)
+    assert np.abs(xcf.ravel() - xc_ref).max() <= 1e-12 * max(np.abs(xc_ref).max(), 1.0)
+    tr = loop.simulate(x0, r, xc0=xc0, noise=noise)
+    final = np.array([tr.meta["x_final"][n] for n in X_NAMES])
+    assert np.abs(final - x_ref).max() <= 1e-12 * max(np.abs(x_ref).max(), 1.0)
+    assert tr.meta["xc_final"] == pytest.approx(xc_ref.tolist(), rel=1e-12, abs=1e-15)
+    assert np.abs(tr["q"] - out_ref[:, 0]).max() <= 1e-12 * scale
+
+
+def test_run_cache_key_is_compact_and_tells_loops_apart(monkeypatch):
+    """Equal loops built again share the key; a different model, scheme, substeps,
+    logging, sample time, horizon, set count, mapping, threads or flags changes it; the
+    run itself is never serialized for it."""
+
+    def loop(plant=None, ctrl=None, **opts):
+        return ClosedLoop(plant or toy_plant(), ctrl or pid(), SimOptions(**opts))
+
+    def funcs(lp, k=1000, n=1):
+        return lp.run_function(k) if n == 1 else lp.batch_function(k, n)
+
+    base = funcs(loop())
+    variants = [
+        funcs(loop(), k=1001),
+        funcs(loop(), k=1100),
+        funcs(loop(), n=2),
+        funcs(loop(), n=3),
+        funcs(loop(n_sub=5)),
+        funcs(loop(method="euler")),
+        funcs(loop(log=("states",))),
+        funcs(loop(log=("inputs", "states", "measurements", "references"))),
+        funcs(loop(plant=toy_plant(stiction=True))),
+        funcs(loop(plant=toy_plant(name="other_toy"))),
+        funcs(loop(ctrl=pid(ts=2e-3))),
+        funcs(loop(parallelization="thread"), n=2),
+        funcs(loop(parallelization="thread", n_threads=1), n=2),
+        funcs(loop(parallelization="thread"), n=3),
+    ]
+    again = funcs(loop())
+    batch_again = funcs(loop(), n=2)
+
+    def no_serialize(self):
+        raise AssertionError("the run Function was serialized for its key")
+
+    monkeypatch.setattr(ca.Function, "serialize", no_serialize)
+    keys = [codegen.function_key(f) for f in [base, *variants]]
+    keys.append(codegen.function_key(base, flags=("-O1",)))
+    keys.append(codegen.function_key(base, compiler="cc"))
+    assert len(set(keys)) == len(keys)
+    assert codegen.function_key(again) == keys[0]
+    assert codegen.function_key(batch_again) == keys[3]
 
 
 # ------------------------------------------------------------------ noise, hooks, traces

@@ -18,7 +18,8 @@ group                  what (at t_k, sample k)          channel name
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -131,3 +132,40 @@ def build_trace(
     chans = {c.name: columns[:, j] for j, c in enumerate(channels)}
     units = {c.name: c.unit for c in channels}
     return Trace(time=time, channels=chans, units=units, source=source, meta=dict(meta))
+
+
+def checked_trace(
+    time: NDArray[np.float64],
+    columns: NDArray[np.float64],
+    channels: Sequence[Channel],
+    source: str,
+    meta: Mapping[str, Any],
+) -> Trace:
+    """The :class:`Trace` :func:`build_trace` would give, assembled without re-running
+    its checks, for data the engine has already checked (a batch's later sets).
+
+    time: read-only sample times (N,) [s] of a trace already built (validated, shared);
+    columns: ``(N, len(channels))`` values, all finite (checked by the caller) [channel
+    units]; channels, source, meta: as for :func:`build_trace` (units SI, names distinct:
+    :func:`log_channels` checked them)
+    """
+    if time.flags.writeable or columns.shape != (time.size, len(channels)):
+        raise TraceError(  # pragma: no cover - engine misuse
+            f"checked_trace needs a validated read-only time axis and ({time.size}, "
+            f"{len(channels)}) columns, got {columns.shape}"
+        )
+    rows = np.array(columns.T, dtype=np.float64, order="C")
+    rows.setflags(write=False)
+    chans = {c.name: rows[j] for j, c in enumerate(channels)}
+    units = {"time": "s", **{c.name: c.unit for c in channels}}
+    given = {
+        "time": time,
+        "channels": MappingProxyType(chans),
+        "units": MappingProxyType(units),
+        "source": source,
+        "meta": MappingProxyType(dict(meta)),
+    }
+    trace = object.__new__(Trace)
+    for f in fields(Trace):  # the other fields (tolerances) keep their defaults
+        object.__setattr__(trace, f.name, given[f.name] if f.name in given else f.default)
+    return trace

@@ -13,19 +13,28 @@ optional projection. It is the CasADi Function
 
     tick(x, xc, r, noise, p, pc) -> (x_next, xc_next, out)
 
-where ``out`` stacks the logged channels at ``t_k``. K ticks are chained with
-``mapaccum`` (accumulating x and xc) inside a wrapper Function named
-``run<K>_<tick name>`` (mapaccum's own name depends on K's base-10 digits), so the run is
-one Function ``(x0, xc0, R[nr×K], Noise[ny×K], p, pc) -> (X[nx×K], XC[nxc×K], OUT[nout×K])``
-with ``X[:, k] = x_{k+1}``. A batch over n parameter sets maps the run n times
-(``Function.map``, serial or threaded) inside ``batch<n>_<run name>``.
+where ``out`` stacks the logged channels at ``t_k``. K ticks are chained inside a wrapper
+Function named ``run<K>_<tick name>``: blocks of :data:`RUN_BLOCK` ticks (a ``mapaccum``
+whose block Function outputs only the block's last x and xc), a ``mapaccum`` over the
+blocks and one over the K mod RUN_BLOCK remaining ticks, so the run is one Function
+``(x0, xc0, R[nr×K], Noise[ny×K], p, pc) -> (x_final[nx], xc_final[nxc], OUT[nout×K])``
+with x_final, xc_final the states at t_K. The per-tick states are not output: the logged
+channels hold whatever the trace needs (log "states" / "controller_states"), and copying
+24 + 72 states per tick out of nested accumulations cost about a third of the run.
+A batch over n parameter sets maps the run n times (``Function.map``, serial or threaded)
+inside ``batch<n>_<run name>``.
 
 Both are compiled with :func:`wristdyn.codegen.compile_function` (C code generation and
-gcc; the library is cached on disk under a SHA-256 of the serialized Function, which holds
-the model, the scheme, n_sub, Ts and the logged channels, and of the compiler flags, so an
-equal loop built again loads without compiling) and called through
+gcc) and cached on disk. The cache key is compact (:func:`wristdyn.codegen.with_cache_key`):
+the serialized tick (model, scheme, n_sub, Ts, logged channels), K, the block size, the
+number of sets and the mapping (serial / threads), plus the compiler, flags and casadi
+version; serializing the whole run instead took gigabytes for long batches. An equal loop
+built again loads without compiling. The library is called through
 :class:`wristdyn.codegen.BufferedCall` (bound numpy buffers, no per-call conversion).
 Without a compiler the uncompiled Function is used (a CodegenWarning says so).
+
+Checks: a StabilityError names the first non-finite logged sample (OUT), else the final
+states when they are not finite (sample K).
 """
 
 from __future__ import annotations
@@ -39,10 +48,16 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from wristdyn.codegen import BufferedCall, compile_function
+from wristdyn.codegen import BufferedCall, compile_function, with_cache_key
 from wristdyn.exceptions import ParameterError, StabilityError, WristdynError
 from wristdyn.params import NamedVector
-from wristdyn.simulation.channels import Channel, build_trace, log_channels, logged_values
+from wristdyn.simulation.channels import (
+    Channel,
+    build_trace,
+    checked_trace,
+    log_channels,
+    logged_values,
+)
 from wristdyn.simulation.controller import Controller
 from wristdyn.simulation.layout import (
     Layout,
@@ -59,7 +74,9 @@ from wristdyn.trace import Trace
 FloatArray = NDArray[np.float64]
 
 _RUN_INPUTS = ["x0", "xc0", "R", "Noise", "p", "pc"]
-_RUN_OUTPUTS = ["X", "XC", "OUT"]
+_RUN_OUTPUTS = ["x_final", "xc_final", "OUT"]
+#: ticks per block of the run Function (see :meth:`ClosedLoop.run_function`)
+RUN_BLOCK = 100
 
 
 def _c_name(text: str) -> str:
@@ -125,6 +142,7 @@ class ClosedLoop:
         self.channels: tuple[Channel, ...] = log_channels(plant, controller, self.options.log)
         self.tick = self._build_tick()
         self._runners: dict[tuple[int, int], _Runner] = {}
+        self._tick_serialized: str | None = None
 
     # ------------------------------------------------------------------ building
 
@@ -180,13 +198,18 @@ class ClosedLoop:
         """The uncompiled run of ``n_ticks`` ticks as one CasADi Function.
 
         ``(x0[nx], xc0[nxc], R[nr×K], Noise[ny×K], p[np], pc[npc]) ->
-        (X[nx×K], XC[nxc×K], OUT[nout×K])``, column k of X/XC the states after tick k
-        (at t_{k+1}), column k of OUT the logged channels at t_k [layout units].
+        (x_final[nx], xc_final[nxc], OUT[nout×K])``: the states after the last tick (at
+        t_K) and, column k of OUT, the logged channels at t_k [layout units].
         An empty xc, r, noise, p or pc is one unused entry (value ignored).
+
+        The ticks are chained in blocks of :data:`RUN_BLOCK` (a mapaccum inside a block
+        Function that outputs only the block's last state, mapaccum'ed over the blocks),
+        plus a mapaccum over the remaining K mod RUN_BLOCK ticks, so the per-tick states
+        are never copied out. The Function carries a compact cache key
+        (:func:`wristdyn.codegen.with_cache_key`: the serialized tick, K and this layout).
         """
         k = _require_ticks(n_ticks)
         tick = self.tick
-        acc = tick.mapaccum(f"{tick.name()}_acc", k, 2)
         pl, ct = self.plant, self.controller
         args = [
             ca.MX.sym("x0", pl.nx),
@@ -196,7 +219,43 @@ class ClosedLoop:
             ca.MX.sym("p", _padded(len(pl.params))),
             ca.MX.sym("pc", _padded(len(ct.params))),
         ]
-        return ca.Function(f"run{k}_{tick.name()}", args, acc(*args), _RUN_INPUTS, _RUN_OUTPUTS)
+        x0, xc0, R, Noise, p, pc = args
+        q, rest = divmod(k, RUN_BLOCK)
+        x, xc = x0, xc0
+        outs = []
+        if q:
+            blk = self._block_function()
+            n = q * RUN_BLOCK
+            acc = blk.mapaccum(f"{blk.name()}_acc", q, 2)
+            xs, xcs, out = acc(x, xc, R[:, :n], Noise[:, :n], p, pc)
+            x, xc = xs[:, -1], xcs[:, -1]
+            outs.append(out)
+        if rest:
+            n = q * RUN_BLOCK
+            acc = tick.mapaccum(f"{tick.name()}_rest", rest, 2)
+            xs, xcs, out = acc(x, xc, R[:, n:], Noise[:, n:], p, pc)
+            x, xc = xs[:, -1], xcs[:, -1]
+            outs.append(out)
+        fun = ca.Function(
+            f"run{k}_{tick.name()}", args, [x, xc, ca.horzcat(*outs)], _RUN_INPUTS, _RUN_OUTPUTS
+        )
+        return with_cache_key(fun, self._tick_key(), f"run ticks={k} block={RUN_BLOCK}")
+
+    def _block_function(self) -> Any:
+        """RUN_BLOCK ticks: ``(x, xc, R[nr×B], Noise[ny×B], p, pc) -> (x_B, xc_B, OUT)``."""
+        tick = self.tick
+        a = [
+            ca.MX.sym(tick.name_in(i), tick.size1_in(i), RUN_BLOCK if i in (2, 3) else 1)
+            for i in range(6)
+        ]
+        xs, xcs, outs = tick.mapaccum(f"{tick.name()}_acc", RUN_BLOCK, 2)(*a)
+        return ca.Function(f"{tick.name()}_blk{RUN_BLOCK}", a, [xs[:, -1], xcs[:, -1], outs])
+
+    def _tick_key(self) -> str:
+        """The serialized tick (model, scheme, substeps, logged channels), once per loop."""
+        if self._tick_serialized is None:
+            self._tick_serialized = self.tick.serialize()
+        return self._tick_serialized
 
     def batch_function(self, n_ticks: int, n_sets: int) -> Any:
         """The run mapped over ``n_sets`` sets: every input and output of
@@ -209,7 +268,15 @@ class ClosedLoop:
         else:
             mapped = run.map(n, "serial")
         args = [ca.MX.sym(run.name_in(i), run.size1_in(i), run.size2_in(i) * n) for i in range(6)]
-        return ca.Function(f"batch{n}_{run.name()}", args, mapped(*args), _RUN_INPUTS, _RUN_OUTPUTS)
+        fun = ca.Function(f"batch{n}_{run.name()}", args, mapped(*args), _RUN_INPUTS, _RUN_OUTPUTS)
+        how = f"{opts.parallelization}" + (
+            f" threads={min(n, int(opts.n_threads))}" if opts.parallelization == "thread" else ""
+        )
+        return with_cache_key(
+            fun,
+            self._tick_key(),
+            f"batch ticks={n_ticks} block={RUN_BLOCK} sets={n} map={how}",
+        )
 
     def _runner(self, n_ticks: int, n_sets: int) -> _Runner:
         key = (n_ticks, n_sets)
@@ -253,16 +320,18 @@ class ClosedLoop:
         Raises :class:`ParameterError` for bad inputs (naming the value) and
         :class:`StabilityError` naming the time of the first non-finite sample.
         """
-        pl, ct = self.plant, self.controller
+        ct = self.controller
         x0a, xc0a, pa, pca, ref, nz = self.run_inputs(x0, reference, p, pc, xc0, noise)
         k = ref.shape[0]
         runner = self._runner(k, 1)
-        xs, xcs, outs = runner([_pad(a) for a in (x0a, xc0a, ref, nz, pa, pca)])
-        X = xs.reshape(k, pl.nx)
-        XC = xcs.reshape(k, _padded(ct.nxc))[:, : ct.nxc]
+        x_final, xc_final, outs = runner([_pad(a) for a in (x0a, xc0a, ref, nz, pa, pca)])
+        xc_final = xc_final[: ct.nxc]
         OUT = outs.reshape(k, len(self.channels))
-        self._check_finite(X, XC, OUT, t0, None)
-        return self._trace(X, XC, OUT, t0, runner.compiled, x0a, pa, pca, xc0a, None)
+        self._check_finite(x_final, xc_final, OUT, t0, None)
+        time = _time_axis(t0, self.ts, k)
+        return self._trace(
+            time, x_final, xc_final, OUT, t0, runner.compiled, x0a, pa, pca, xc0a, None, False
+        )
 
     def simulate_batch(
         self,
@@ -310,17 +379,31 @@ class ClosedLoop:
         nzs = self._per_set_sequence("noise", nz_arr, pl.outputs, k, n)
         runner = self._runner(k, n)
         xs, xcs, outs = runner([_pad(a) for a in (x0s, xc0s, refs, nzs, sets, pcs)])
-        X = xs.reshape(n, k, pl.nx)
-        XC = xcs.reshape(n, k, _padded(ct.nxc))[:, :, : ct.nxc]
+        X = xs.reshape(n, pl.nx)
+        XC = xcs.reshape(n, _padded(ct.nxc))[:, : ct.nxc]
         OUT = outs.reshape(n, k, len(self.channels))
-        traces = []
         for j in range(n):
             self._check_finite(X[j], XC[j], OUT[j], t0, j)
-            traces.append(
-                self._trace(
-                    X[j], XC[j], OUT[j], t0, runner.compiled, x0s[j], sets[j], pcs[j], xc0s[j], j
-                )
+        # one time axis for all sets: the first trace validates it, the others share it
+        time = _time_axis(t0, self.ts, k)
+        traces = []
+        for j in range(n):
+            tr = self._trace(
+                time,
+                X[j],
+                XC[j],
+                OUT[j],
+                t0,
+                runner.compiled,
+                x0s[j],
+                sets[j],
+                pcs[j],
+                xc0s[j],
+                j,
+                j > 0,
             )
+            time = np.asarray(tr.time, dtype=np.float64)  # the validated, read-only axis
+            traces.append(tr)
         return traces
 
     # ------------------------------------------------------------------ helpers
@@ -400,26 +483,35 @@ class ClosedLoop:
         return np.ascontiguousarray(arr)
 
     def _check_finite(
-        self, X: FloatArray, XC: FloatArray, OUT: FloatArray, t0: float, set_index: int | None
+        self,
+        x_final: FloatArray,
+        xc_final: FloatArray,
+        OUT: FloatArray,
+        t0: float,
+        set_index: int | None,
     ) -> None:
-        """Raise StabilityError at the first non-finite sample (time order)."""
-        k = X.shape[0]
-        candidates: list[tuple[int, str, str, float]] = []
-        for arr, shift, labels, what in (
-            (OUT, 0, [c.name for c in self.channels], "channel"),
-            (X, 1, list(self.plant.state_names), "plant state"),
-            (XC, 1, list(names(self.controller.states)), "controller state"),
-        ):
-            if arr.size == 0:
-                continue
-            rows = np.flatnonzero(~np.isfinite(arr).all(axis=1))
-            if rows.size:
-                i = int(rows[0])
-                j = int(np.flatnonzero(~np.isfinite(arr[i]))[0])
-                candidates.append((i + shift, what, labels[j], float(arr[i, j])))
-        if not candidates:
+        """Raise StabilityError at the first non-finite logged sample (time order), else
+        when the final states (sample K, at t_final) are not finite."""
+        k = OUT.shape[0]
+        found: tuple[int, str, str, float] | None = None
+        rows = np.flatnonzero(~np.isfinite(OUT).all(axis=1)) if OUT.size else OUT[:0, 0]
+        if rows.size:
+            i = int(rows[0])
+            j = int(np.flatnonzero(~np.isfinite(OUT[i]))[0])
+            found = (i, "channel", self.channels[j].name, float(OUT[i, j]))
+        else:
+            for arr, labels, what in (
+                (x_final, list(self.plant.state_names), "plant state"),
+                (xc_final, list(names(self.controller.states)), "controller state"),
+            ):
+                bad = np.flatnonzero(~np.isfinite(arr))
+                if bad.size:
+                    j = int(bad[0])
+                    found = (k, what, labels[j], float(arr[j]))
+                    break
+        if found is None:
             return
-        sample, what, label, value = min(candidates, key=lambda c: c[0])
+        sample, what, label, value = found
         where = "" if set_index is None else f" (parameter set {set_index})"
         raise StabilityError(
             f"{self._owner}{where}: {what} {label!r} became {value} at t = "
@@ -431,8 +523,9 @@ class ClosedLoop:
 
     def _trace(
         self,
-        X: FloatArray,
-        XC: FloatArray,
+        time: FloatArray,
+        x_final: FloatArray,
+        xc_final: FloatArray,
         OUT: FloatArray,
         t0: float,
         compiled: bool,
@@ -441,10 +534,12 @@ class ClosedLoop:
         pc: FloatArray,
         xc0: FloatArray,
         set_index: int | None,
+        checked: bool,
     ) -> Trace:
+        """The run's trace; ``checked``: time and OUT are already validated (a batch
+        after its first set, OUT checked finite), so the trace is assembled directly."""
         pl, ct = self.plant, self.controller
         k = OUT.shape[0]
-        time = t0 + self.ts * np.arange(k)
         how = "compiled" if compiled else "uncompiled"
         source = (
             f"simulated: wristdyn.simulation {pl.name} + {ct.name}, {self.options.method} "
@@ -463,12 +558,19 @@ class ClosedLoop:
             "p": NamedVector(pl.params.names, p, pl.params.units).to_dict(),
             "pc": NamedVector(ct.params.names, pc, ct.params.units).to_dict(),
             "t_final": float(t0 + k * self.ts),
-            "x_final": dict(zip(pl.state_names, X[-1].tolist(), strict=True)),
-            "xc_final": XC[-1].tolist(),
+            "x_final": dict(zip(pl.state_names, x_final.tolist(), strict=True)),
+            "xc_final": xc_final.tolist(),
         }
         if set_index is not None:
             meta["set_index"] = set_index
+        if checked:
+            return checked_trace(time, OUT, self.channels, source, meta)
         return build_trace(time, OUT, self.channels, source, meta)
+
+
+def _time_axis(t0: float, ts: float, k: int) -> FloatArray:
+    """Sample times t0 + k·Ts, k = 0..K-1 [s]."""
+    return np.asarray(t0 + ts * np.arange(k), dtype=np.float64)
 
 
 def _padded(n: int) -> int:
