@@ -25,8 +25,8 @@ Routes
                         and once with every plant parameter symbolic (not --quick).
   wristdyn tick chain   diagnostic: the engine's own tick Function chained by a
                         two-level mapaccum that keeps only the final state and the
-                        logged outputs (the engine's run also returns the 24 plant and
-                        72 controller states of every tick, through nested copies).
+                        logged outputs (since the engine's run does the same in blocks
+                        of 100 ticks, the two should now time alike).
   wristdyn batch        ``ClosedLoop.simulate_batch`` over ``BATCH`` parameter sets
                         (tendon slack U(0, 0.4 mm) and stiffness × U(0.5, 2) per tendon,
                         seeded), serial and with 2 threads (--quick: threads only); and
