@@ -65,13 +65,6 @@ class RigidBodyTerms:
         """Number of joints."""
         return len(self.joint_names)
 
-    def expressions(
-        self, q: ca.SX | ca.MX, v: ca.SX | ca.MX
-    ) -> tuple[ca.SX | ca.MX, ca.SX | ca.MX]:
-        """M(q) [kg m²] and b(q, v) [N m] as expressions of given symbols, for embedding
-        in a larger model (the plant ODE)."""
-        return self.mass_matrix(q), self.bias(q, v)
-
 
 def _root_mass_properties(urdf_text: str) -> tuple[float, NDArray[np.float64]]:
     """Mass [kg] and centre of mass [m] of the fixed root link (adam counts it in the CoM)."""

@@ -40,7 +40,6 @@ from numpy.typing import NDArray
 from wristdyn.drive import GearMotor
 from wristdyn.drivetrain import DriveTrain
 from wristdyn.exceptions import ParameterError
-from wristdyn.friction.base import FrictionLaw
 from wristdyn.model import RigModel
 from wristdyn.params import NamedVector
 from wristdyn.symbolic import with_fields
@@ -390,7 +389,3 @@ class Plant:
         xa = np.asarray(x, dtype=float)
         t = self.terms(xa, np.asarray(u, dtype=float), pv, fd)
         return np.asarray(self.xdot_expr(xa, u, pv, t), dtype=float)
-
-    def friction_laws(self) -> tuple[FrictionLaw, ...]:
-        """The joint friction laws (numeric), in joint order."""
-        return self.drive.joint_friction
