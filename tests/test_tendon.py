@@ -526,3 +526,16 @@ def test_rank_deficient_duplicate_columns_named() -> None:
     R = np.array([[0.02, 0.02], [-0.02, -0.02]])
     with pytest.raises(ParameterError, match=r"rank R = 1 < 2.*joint 'b'"):
         CouplingMatrix(R, ("a", "b"), ("t1", "t2"))
+
+
+@pytest.mark.parametrize("slack", [0.0, 1e-5, 4e-5, 1e-3])
+def test_pretension_stretch_is_eaten_by_slack(slack: float) -> None:
+    """with_pretension_stretch(T0): home stretch −e0 = T0/k, so the home tension is
+    k·max(0, T0/k − s) (worked by hand here), unlike with_pretension, which gives T0."""
+    k, t0 = 1.3e5, 5.0
+    cable = TendonParams(k=k, c=0.0, s=slack)
+    eaten = cable.with_pretension_stretch(t0)
+    home = -eaten.e0
+    assert home == pytest.approx(t0 / k, rel=1e-15)
+    assert eaten.tension(home) == pytest.approx(max(0.0, t0 - k * slack), rel=1e-12, abs=1e-12)
+    assert cable.with_pretension(t0).tension(-cable.with_pretension(t0).e0) == pytest.approx(t0)

@@ -210,6 +210,39 @@ class MujocoRig:
         return np.arange(n_steps + 1, dtype=np.float64) * dt, qs, vs
 
 
+def urdf_spec(rig: RigModel, *, integrator: str, timestep: float, limits: bool) -> Any:
+    """A MuJoCo ``MjSpec`` of the rig's URDF with the URDF's inertias kept as written.
+
+    rig: a loaded rig; integrator: one of :data:`INTEGRATORS`; timestep: step [s], > 0;
+    limits: False sets ``mjDSBL_LIMIT``. Gravity is the Pinocchio model's [m/s²]; inertias
+    are neither derived from geometry nor balanced nor bounded. Raises
+    :class:`ParameterError` for a bad option and :class:`URDFError` if MuJoCo cannot
+    parse the file.
+    """
+    mj = _mujoco()
+    if integrator not in INTEGRATORS:
+        raise ParameterError(
+            f"integrator={integrator!r} is not known; choose one of {sorted(INTEGRATORS)}"
+        )
+    if not (np.isfinite(timestep) and timestep > 0):
+        raise ParameterError(f"timestep={timestep!r} s must be positive and finite")
+    path = str(rig.urdf_path)
+    try:
+        spec = mj.MjSpec.from_file(path)
+    except ValueError as exc:
+        raise URDFError(f"{path}: MuJoCo cannot parse the URDF ({exc})") from None
+    spec.compiler.inertiafromgeom = mj.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
+    spec.compiler.balanceinertia = False
+    spec.compiler.boundmass = 0.0
+    spec.compiler.boundinertia = 0.0
+    spec.option.gravity = np.asarray(rig.model.gravity.linear, dtype=float).copy()
+    spec.option.integrator = getattr(mj.mjtIntegrator, INTEGRATORS[integrator])
+    spec.option.timestep = float(timestep)
+    if not limits:
+        spec.option.disableflags |= int(mj.mjtDisableBit.mjDSBL_LIMIT)
+    return spec
+
+
 def load_mujoco(
     rig: RigModel,
     *,
@@ -232,27 +265,8 @@ def load_mujoco(
     :class:`MujocoMissingError` without mujoco.
     """
     mj = _mujoco()
-    if integrator not in INTEGRATORS:
-        raise ParameterError(
-            f"integrator={integrator!r} is not known; choose one of {sorted(INTEGRATORS)}"
-        )
-    if not (np.isfinite(timestep) and timestep > 0):
-        raise ParameterError(f"timestep={timestep!r} s must be positive and finite")
-
+    spec = urdf_spec(rig, integrator=integrator, timestep=timestep, limits=limits)
     path = str(rig.urdf_path)
-    try:
-        spec = mj.MjSpec.from_file(path)
-    except ValueError as exc:
-        raise URDFError(f"{path}: MuJoCo cannot parse the URDF ({exc})") from None
-    spec.compiler.inertiafromgeom = mj.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
-    spec.compiler.balanceinertia = False
-    spec.compiler.boundmass = 0.0
-    spec.compiler.boundinertia = 0.0
-    spec.option.gravity = np.asarray(rig.model.gravity.linear, dtype=float).copy()
-    spec.option.integrator = getattr(mj.mjtIntegrator, INTEGRATORS[integrator])
-    spec.option.timestep = float(timestep)
-    if not limits:
-        spec.option.disableflags |= int(mj.mjtDisableBit.mjDSBL_LIMIT)
     for joint in spec.joints:
         # mujoco 4 holds damping and stiffness as polynomial coefficients (arrays), 3.x as
         # scalars: zero whichever shape the attribute has

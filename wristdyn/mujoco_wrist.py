@@ -69,7 +69,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from wristdyn.exceptions import ParameterError, URDFError
 from wristdyn.friction import CoulombViscous
-from wristdyn.mujoco_model import INTEGRATORS, MujocoRig, _check_inertias, _mujoco
+from wristdyn.mujoco_model import MujocoRig, _check_inertias, _mujoco, urdf_spec
 from wristdyn.params import NamedVector, require_positive
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -385,10 +385,6 @@ def build_mujoco_wrist(
     from wristdyn.tendon.tendon import TendonParams
 
     mj = _mujoco()
-    if integrator not in INTEGRATORS:
-        raise ParameterError(
-            f"integrator={integrator!r} is not known; choose one of {sorted(INTEGRATORS)}"
-        )
     require_positive("build_mujoco_wrist", timestep=timestep, push_range=push_range)
     pv = _parameters(plant, p)
     drive = plant.drive
@@ -407,18 +403,7 @@ def build_mujoco_wrist(
             )
 
     path = str(rig.urdf_path)
-    try:
-        spec = mj.MjSpec.from_file(path)
-    except ValueError as exc:
-        raise URDFError(f"{path}: MuJoCo cannot parse the URDF ({exc})") from None
-    spec.compiler.inertiafromgeom = mj.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
-    spec.compiler.balanceinertia = False
-    spec.compiler.boundmass = 0.0
-    spec.compiler.boundinertia = 0.0
-    spec.option.gravity = np.asarray(rig.model.gravity.linear, dtype=float).copy()
-    spec.option.integrator = getattr(mj.mjtIntegrator, INTEGRATORS[integrator])
-    spec.option.timestep = float(timestep)
-    spec.option.disableflags |= int(mj.mjtDisableBit.mjDSBL_LIMIT)
+    spec = urdf_spec(rig, integrator=integrator, timestep=timestep, limits=False)
 
     link_joints = {jt.name: jt for jt in spec.joints}
     if set(link_joints) != set(plant.joint_names):

@@ -25,7 +25,6 @@ along −y of the wrist frame.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -162,11 +161,7 @@ class SphericalWrist3Dof:
             self.tendon_free_length,
             c=self.tendon_damping,
             s=self.tendon_slack,
-        )
-        # the pretension stretch T0/k is set on the bare cable; slack then eats into it
-        # (home tension k·max(0, T0/k − s)), which is what slack in a rig means —
-        # TendonParams.with_pretension would instead hide the slack behind the offset
-        cable = dataclasses.replace(cable, e0=-self.pretension / cable.k)
+        ).with_pretension_stretch(self.pretension)  # slack eats into the pretension
         gm = self.gearmotor
         m = len(cm.tendon_names)
         friction = CoulombViscous(viscous=self.joint_viscous, coulomb=self.joint_coulomb)

@@ -14,7 +14,6 @@ travel is 90° (thesis 3.3: "limited to 90 degrees of rotation"); the user comma
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -146,11 +145,7 @@ class TendonRig1Dof:
             self.tendon_free_length,
             c=self.tendon_damping,
             s=self.tendon_slack,
-        )
-        # the pretension stretch T0/k is set on the bare cable; slack then eats into it
-        # (home tension k·max(0, T0/k − s)), which is what slack in a rig means —
-        # TendonParams.with_pretension would instead hide the slack behind the offset
-        cable = dataclasses.replace(cable, e0=-self.pretension / cable.k)
+        ).with_pretension_stretch(self.pretension)  # slack eats into the pretension
         tendon = TSASTendon(
             cable, k_s=self.tsas_stiffness, preload=self.tsas_preload, take_up=self.tsas_take_up
         )

@@ -152,6 +152,16 @@ class TendonParams(TensionLaw):
         require_nonnegative("TendonParams.with_pretension", tension=tension)
         return dataclasses.replace(self, e0=-(self.s + tension / self.k))
 
+    def with_pretension_stretch(self, tension: float) -> TendonParams:
+        """A copy pretensioned by the stretch T0/k, ignoring slack: e0 = −T0/k.
+
+        The home tension is then k·max(0, T0/k − s): slack eats into the pretension, as a
+        rig's lost tendon length does (whereas :meth:`with_pretension` takes the slack up
+        and always gives T0). tension: pretension T0 of the bare cable [N], ≥ 0.
+        """
+        require_nonnegative("TendonParams.with_pretension_stretch", tension=tension)
+        return dataclasses.replace(self, e0=-tension / self.k)
+
     def stretch_offset(self) -> float:
         """The offset e0 [m]."""
         return self.e0
